@@ -1,0 +1,7 @@
+find_package(benchmark REQUIRED)
+file(GLOB DOME_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+if(DOME_BENCH_SOURCES)
+  add_executable(dome_bench ${DOME_BENCH_SOURCES})
+  set_target_properties(dome_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  target_link_libraries(dome_bench PRIVATE dome benchmark::benchmark)
+endif()
