@@ -11,7 +11,8 @@ namespace dome {
 namespace {
 void require_positive(double v, const char* name) {
   if (!(v > 0) || !std::isfinite(v))
-    throw Error(std::string("geometry: ") + name + " must be positive and finite, got " + std::to_string(v));
+    throw Error(std::string("geometry: ") + name + " must be positive and finite, got " +
+                std::to_string(v));
 }
 }  // namespace
 
@@ -20,7 +21,8 @@ void HandGeometry::validate() const {
   require_positive(hand_outer_diameter, "hand_outer_diameter");
   require_positive(hand_depth, "hand_depth");
   require_positive(hand_height, "hand_height");
-  if (!(init_bite >= 0) || !std::isfinite(init_bite)) throw Error("geometry: init_bite must be >= 0");
+  if (!(init_bite >= 0) || !std::isfinite(init_bite))
+    throw Error("geometry: init_bite must be >= 0");
   if (hand_outer_diameter <= 2 * finger_width)
     throw Error("geometry: hand_outer_diameter must exceed two finger widths");
 }
@@ -36,13 +38,15 @@ void ImageGeometry::validate() const {
 
 void HandFrame::validate(double tolerance) const {
   const Eigen::Matrix3d err = rotation.transpose() * rotation - Eigen::Matrix3d::Identity();
-  if (!rotation.allFinite() || err.cwiseAbs().maxCoeff() > tolerance || rotation.determinant() < 0) {
+  if (!rotation.allFinite() || err.cwiseAbs().maxCoeff() > tolerance ||
+      rotation.determinant() < 0) {
     std::ostringstream os;
     os << "hand frame: rotation is not orthonormal and right-handed (|R^T R - I| = "
        << err.cwiseAbs().maxCoeff() << ", det = " << rotation.determinant() << ")";
     throw Error(os.str());
   }
-  if (!sample.allFinite() || !std::isfinite(bottom) || !std::isfinite(top) || !std::isfinite(center))
+  if (!sample.allFinite() || !std::isfinite(bottom) || !std::isfinite(top) ||
+      !std::isfinite(center))
     throw Error("hand frame: non-finite sample, bottom, top or center");
 }
 

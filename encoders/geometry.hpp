@@ -40,7 +40,9 @@ struct HandFrame {
   Eigen::Vector3d approach() const { return rotation.col(0); }
   Eigen::Vector3d binormal() const { return rotation.col(1); }
   Eigen::Vector3d axis() const { return rotation.col(2); }
-  Eigen::Vector3d position() const { return rotation * Eigen::Vector3d(bottom, center, 0) + sample; }
+  Eigen::Vector3d position() const {
+    return rotation * Eigen::Vector3d(bottom, center, 0) + sample;
+  }
   // Throws dome::Error unless the rotation is orthonormal and right-handed.
   void validate(double tolerance = 1e-4) const;
 };

@@ -55,7 +55,8 @@ Isa resolve_active_isa() {
   const char* env = std::getenv("DOME_ISA");
   if (!env || !*env) return best_supported_isa();
   const Isa isa = isa_from_name(env);
-  if (!cpu_supports(isa)) throw Error(std::string("DOME_ISA=") + env + " but this CPU does not support it");
+  if (!cpu_supports(isa))
+    throw Error(std::string("DOME_ISA=") + env + " but this CPU does not support it");
   return isa;
 }
 }  // namespace

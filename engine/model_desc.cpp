@@ -12,9 +12,8 @@ struct TypeName {
   const char* name;
 };
 constexpr TypeName kTypeNames[] = {
-    {LayerType::Conv, "conv"},       {LayerType::MaxPool, "maxpool"},
-    {LayerType::FullyConnected, "fc"}, {LayerType::ReLU, "relu"},
-    {LayerType::Softmax, "softmax"}, {LayerType::Sigmoid, "sigmoid"},
+    {LayerType::Conv, "conv"}, {LayerType::MaxPool, "maxpool"}, {LayerType::FullyConnected, "fc"},
+    {LayerType::ReLU, "relu"}, {LayerType::Softmax, "softmax"}, {LayerType::Sigmoid, "sigmoid"},
 };
 
 // Limits that keep a hostile file from asking for absurd allocations.
@@ -31,7 +30,8 @@ const char* layer_type_name(LayerType type) {
 LayerType layer_type_from_name(const std::string& name) {
   for (const auto& t : kTypeNames)
     if (name == t.name) return t.type;
-  throw Error("unknown layer type '" + name + "' (known: conv, maxpool, fc, relu, softmax, sigmoid)");
+  throw Error("unknown layer type '" + name +
+              "' (known: conv, maxpool, fc, relu, softmax, sigmoid)");
 }
 
 bool LayerDesc::operator==(const LayerDesc& o) const {
@@ -42,15 +42,19 @@ bool LayerDesc::operator==(const LayerDesc& o) const {
 std::vector<Shape> ModelDesc::layer_output_shapes() const {
   if (input.size() != 3) throw Error("model '" + name + "': input must be {C, H, W}");
   for (int d : input)
-    if (d <= 0 || d > kMaxDim) throw Error("model '" + name + "': bad input " + shape_to_string(input));
-  if (layers.size() > static_cast<size_t>(kMaxLayers)) throw Error("model '" + name + "': too many layers");
+    if (d <= 0 || d > kMaxDim)
+      throw Error("model '" + name + "': bad input " + shape_to_string(input));
+  if (layers.size() > static_cast<size_t>(kMaxLayers))
+    throw Error("model '" + name + "': too many layers");
   std::vector<Shape> shapes;
   Shape cur = input;
   for (const LayerDesc& l : layers) {
-    const std::string where = "model '" + name + "', layer '" + l.name + "' (" + layer_type_name(l.type) + ")";
+    const std::string where =
+        "model '" + name + "', layer '" + l.name + "' (" + layer_type_name(l.type) + ")";
     switch (l.type) {
       case LayerType::Conv: {
-        if (cur.size() != 3) throw Error(where + ": needs a C x H x W input, got " + shape_to_string(cur));
+        if (cur.size() != 3)
+          throw Error(where + ": needs a C x H x W input, got " + shape_to_string(cur));
         if (l.in != cur[0])
           throw Error(where + ": expects " + std::to_string(l.in) + " input channels, gets " +
                       shape_to_string(cur));
@@ -65,7 +69,8 @@ std::vector<Shape> ModelDesc::layer_output_shapes() const {
         break;
       }
       case LayerType::MaxPool: {
-        if (cur.size() != 3) throw Error(where + ": needs a C x H x W input, got " + shape_to_string(cur));
+        if (cur.size() != 3)
+          throw Error(where + ": needs a C x H x W input, got " + shape_to_string(cur));
         if (l.kernel <= 0 || l.kernel > 64 || l.stride <= 0 || l.stride > 64 || l.pad != 0)
           throw Error(where + ": bad parameters (pad must be 0)");
         if (cur[1] < l.kernel || cur[2] < l.kernel)
@@ -176,7 +181,8 @@ ModelDesc ModelDesc::from_json(const nlohmann::json& j) {
   m.layer_output_shapes();  // validates
   for (size_t a = 0; a < m.layers.size(); ++a)
     for (size_t b = a + 1; b < m.layers.size(); ++b)
-      if (m.layers[a].has_weights() && m.layers[b].has_weights() && m.layers[a].name == m.layers[b].name)
+      if (m.layers[a].has_weights() && m.layers[b].has_weights() &&
+          m.layers[a].name == m.layers[b].name)
         throw Error("model description: duplicate layer name '" + m.layers[a].name + "'");
   return m;
 }

@@ -49,16 +49,16 @@ struct Network::Plan {
   const simd::KernelSet* ks = nullptr;
   std::vector<ImageStep> image_steps;
   std::vector<BatchStep> batch_steps;
-  size_t image_out = 0;      // floats per image leaving the per-image stage
-  size_t flat_scratch = 0;   // per-thread conv scratch
-  size_t act_scratch = 0;    // per-thread ping-pong activation buffers
+  size_t image_out = 0;     // floats per image leaving the per-image stage
+  size_t flat_scratch = 0;  // per-thread conv scratch
+  size_t act_scratch = 0;   // per-thread ping-pong activation buffers
   int outputs = 0;
 };
 
 struct Network::Workspace {
   int batch_capacity = 0;
-  Tensor stage_out;                 // N x image_out
-  std::vector<Tensor> batch_bufs;   // one per batch step that writes a new buffer
+  Tensor stage_out;                      // N x image_out
+  std::vector<Tensor> batch_bufs;        // one per batch step that writes a new buffer
   std::vector<Tensor> flat, act0, act1;  // per thread
 };
 
@@ -109,19 +109,21 @@ void pack_fc(BatchStep& s, const simd::KernelSet& ks) {
   s.packed.fill(0.f);
   for (int o = 0; o < s.out; ++o)
     for (int k = 0; k < s.in; ++k)
-      s.packed[(static_cast<size_t>(o / NR) * s.in + k) * NR + o % NR] = s.weight[static_cast<size_t>(o) * s.in + k];
+      s.packed[(static_cast<size_t>(o / NR) * s.in + k) * NR + o % NR] =
+          s.weight[static_cast<size_t>(o) * s.in + k];
   s.bias_padded = Tensor({s.panels * NR});
   s.bias_padded.fill(0.f);
   std::copy(s.bias.data(), s.bias.data() + s.out, s.bias_padded.data());
   s.ld_out = static_cast<long>(s.panels) * NR;
 }
 
-std::shared_ptr<Network::Plan> compile(const ModelDesc& model, const std::map<std::string, Tensor>& weights,
-                                       Isa isa) {
+std::shared_ptr<Network::Plan> compile(const ModelDesc& model,
+                                       const std::map<std::string, Tensor>& weights, Isa isa) {
   auto plan = std::make_shared<Network::Plan>();
   plan->model = model;
   plan->isa = isa;
-  if (!cpu_supports(isa)) throw Error(std::string("ISA ") + isa_name(isa) + " is not supported by this CPU");
+  if (!cpu_supports(isa))
+    throw Error(std::string("ISA ") + isa_name(isa) + " is not supported by this CPU");
   plan->ks = simd::kernel_set(isa);
   const auto shapes = model.layer_output_shapes();
   plan->outputs = model.output_size();
@@ -137,7 +139,8 @@ std::shared_ptr<Network::Plan> compile(const ModelDesc& model, const std::map<st
     if (l.type == LayerType::Conv) {
       s.kind = ImageStep::Kind::Conv;
       s.layer = l;
-      s.weight = weight_of(weights, l.name + ".weight", {l.out, l.in, l.kernel, l.kernel}, model.name);
+      s.weight =
+          weight_of(weights, l.name + ".weight", {l.out, l.in, l.kernel, l.kernel}, model.name);
       s.bias = weight_of(weights, l.name + ".bias", {l.out}, model.name);
       Shape out = shapes[i];
       if (i + 1 < n && model.layers[i + 1].type == LayerType::ReLU) {
@@ -157,7 +160,8 @@ std::shared_ptr<Network::Plan> compile(const ModelDesc& model, const std::map<st
       const size_t conv_out = elems({l.out, (cur[1] + 2 * l.pad - l.kernel) / l.stride + 1,
                                      (cur[2] + 2 * l.pad - l.kernel) / l.stride + 1});
       size_t flat = conv_out;
-      if (s.fast) flat = std::max(flat, static_cast<size_t>(s.geom.groups) * s.geom.Q * s.geom.cstride);
+      if (s.fast)
+        flat = std::max(flat, static_cast<size_t>(s.geom.groups) * s.geom.Q * s.geom.cstride);
       plan->flat_scratch = std::max(plan->flat_scratch, flat);
     } else if (l.type == LayerType::MaxPool) {
       s.kind = ImageStep::Kind::Pool;
@@ -209,8 +213,8 @@ std::shared_ptr<Network::Plan> compile(const ModelDesc& model, const std::map<st
         s.kind = BatchStep::Kind::Sigmoid;
         break;
       default:
-        throw Error("model '" + model.name + "': layer '" + l.name + "' (" + layer_type_name(l.type) +
-                    ") cannot follow a fully connected layer");
+        throw Error("model '" + model.name + "': layer '" + l.name + "' (" +
+                    layer_type_name(l.type) + ") cannot follow a fully connected layer");
     }
     s.out = width;
     plan->batch_steps.push_back(std::move(s));
@@ -252,15 +256,16 @@ void Network::run(const Tensor& input, Tensor& output) {
   const Plan& p = *plan_;
   const Shape& want = p.model.input;
   int batch = 0;
-  if (input.rank() == 4 && Shape(input.shape().begin() + 1, input.shape().end()) == want)
+  if (input.rank() == 4 && std::equal(want.begin(), want.end(), input.shape().begin() + 1))
     batch = input.dim(0);
   else if (input.rank() == 3 && input.shape() == want)
     batch = 1;
   else
     throw Error("model '" + p.model.name + "': input has shape " + shape_to_string(input.shape()) +
-                ", expected [N, " + std::to_string(want[0]) + ", " + std::to_string(want[1]) + ", " +
-                std::to_string(want[2]) + "]");
-  if (output.rank() != 2 || output.dim(0) != batch || output.dim(1) != p.outputs) output.resize({batch, p.outputs});
+                ", expected [N, " + std::to_string(want[0]) + ", " + std::to_string(want[1]) +
+                ", " + std::to_string(want[2]) + "]");
+  if (output.rank() != 2 || output.dim(0) != batch || output.dim(1) != p.outputs)
+    output.resize({batch, p.outputs});
   if (batch == 0) return;
 
   // Workspace: sized once per (larger) batch size and thread count.
@@ -293,8 +298,9 @@ void Network::run(const Tensor& input, Tensor& output) {
     float* flat = ws.flat[thread].data();
     for (size_t k = 0; k < p.image_steps.size(); ++k) {
       const ImageStep& s = p.image_steps[k];
-      float* dst = k + 1 == p.image_steps.size() ? ws.stage_out.item(img)
-                                                  : (k % 2 ? ws.act1[thread].data() : ws.act0[thread].data());
+      float* dst = k + 1 == p.image_steps.size()
+                       ? ws.stage_out.item(img)
+                       : (k % 2 ? ws.act1[thread].data() : ws.act0[thread].data());
       switch (s.kind) {
         case ImageStep::Kind::Conv: {
           const LayerDesc& l = s.layer;
@@ -302,15 +308,16 @@ void Network::run(const Tensor& input, Tensor& output) {
             const simd::ConvGeom& g = s.geom;
             ks->conv_flat(src, g, s.packed.data(), flat);
             if (s.pool2)
-              ks->pool2_bias_act(flat, l.out, g.cstride, g.W, g.OH, g.OW, s.bias.data(), s.relu, dst);
+              ks->pool2_bias_act(flat, l.out, g.cstride, g.W, g.OH, g.OW, s.bias.data(), s.relu,
+                                 dst);
             else
               ks->bias_act(flat, l.out, g.cstride, g.W, g.OH, g.OW, s.bias.data(), s.relu, dst);
           } else {
             const int OH = (s.in[1] + 2 * l.pad - l.kernel) / l.stride + 1;
             const int OW = (s.in[2] + 2 * l.pad - l.kernel) / l.stride + 1;
             float* conv_out = s.pool2 ? flat : dst;
-            ref::conv2d(src, s.in[0], s.in[1], s.in[2], s.weight.data(), s.bias.data(), l.out, l.kernel,
-                        l.stride, l.pad, conv_out);
+            ref::conv2d(src, s.in[0], s.in[1], s.in[2], s.weight.data(), s.bias.data(), l.out,
+                        l.kernel, l.stride, l.pad, conv_out);
             if (s.relu) ref::relu(conv_out, static_cast<long>(l.out) * OH * OW);
             if (s.pool2) ref::maxpool(flat, l.out, OH, OW, 2, 2, dst);
           }
@@ -328,7 +335,8 @@ void Network::run(const Tensor& input, Tensor& output) {
     }
   });
   if (p.image_steps.empty())
-    std::memcpy(ws.stage_out.data(), input.data(), static_cast<size_t>(batch) * in_size * sizeof(float));
+    std::memcpy(ws.stage_out.data(), input.data(),
+                static_cast<size_t>(batch) * in_size * sizeof(float));
 
   // Batch stage.
   Rows cur{ws.stage_out.data(), static_cast<long>(p.image_out), static_cast<int>(p.image_out)};
@@ -342,14 +350,22 @@ void Network::run(const Tensor& input, Tensor& output) {
           pool_->parallel_for(b.panels * row_chunks, [&](int task, int) {
             const int panel = task / row_chunks, chunk = task % row_chunks;
             const int m0 = chunk * kGemmRowChunk;
-            simd::GemmArgs g{cur.data + m0 * cur.ld, cur.ld, std::min(kGemmRowChunk, batch - m0), b.in,
-                             b.packed.data(), b.bias_padded.data(), b.relu, out + m0 * b.ld_out, b.ld_out};
+            simd::GemmArgs g{cur.data + m0 * cur.ld,
+                             cur.ld,
+                             std::min(kGemmRowChunk, batch - m0),
+                             b.in,
+                             b.packed.data(),
+                             b.bias_padded.data(),
+                             b.relu,
+                             out + m0 * b.ld_out,
+                             b.ld_out};
             ks->gemm(g, panel, panel + 1);
           });
         } else {
           pool_->parallel_for(batch, [&](int m, int) {
             float* y = out + m * b.ld_out;
-            ref::fully_connected(cur.data + m * cur.ld, 1, b.in, b.weight.data(), b.bias.data(), b.out, y);
+            ref::fully_connected(cur.data + m * cur.ld, 1, b.in, b.weight.data(), b.bias.data(),
+                                 b.out, y);
             if (b.relu) ref::relu(y, b.out);
           });
         }
@@ -368,7 +384,8 @@ void Network::run(const Tensor& input, Tensor& output) {
     }
   }
   for (int m = 0; m < batch; ++m)
-    std::memcpy(output.item(m), cur.data + m * cur.ld, static_cast<size_t>(p.outputs) * sizeof(float));
+    std::memcpy(output.item(m), cur.data + m * cur.ld,
+                static_cast<size_t>(p.outputs) * sizeof(float));
 }
 
 }  // namespace dome

@@ -29,8 +29,8 @@
 namespace dome {
 
 struct NetworkOptions {
-  int threads = 0;             // <= 0: all hardware threads
-  Isa isa = active_isa();      // which kernels to run
+  int threads = 0;         // <= 0: all hardware threads
+  Isa isa = active_isa();  // which kernels to run
 };
 
 class Network {

@@ -77,6 +77,18 @@ void Tensor::resize(const Shape& shape) {
   std::memset(data_ + size_, 0, kSlackFloats * sizeof(float));
 }
 
+void Tensor::resize(std::initializer_list<int> dims) {
+  size_t n = 1;
+  for (int d : dims) {
+    if (d < 0) throw Error("negative dimension in tensor resize");
+    n *= static_cast<size_t>(d);
+  }
+  if (n > capacity_ || data_ == nullptr) allocate(n);
+  shape_.assign(dims.begin(), dims.end());
+  size_ = n;
+  std::memset(data_ + size_, 0, kSlackFloats * sizeof(float));
+}
+
 void Tensor::fill(float value) { std::fill(data_, data_ + size_, value); }
 
 void Tensor::allocate(size_t capacity) {

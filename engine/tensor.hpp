@@ -33,6 +33,9 @@ class Tensor {
   // Changes the shape; reallocates only if the new size exceeds the capacity.
   // Contents are unspecified afterwards (slack stays zero).
   void resize(const Shape& shape);
+  // The same without building a temporary Shape (no heap allocation when the
+  // capacity suffices and the rank is unchanged).
+  void resize(std::initializer_list<int> dims);
 
   const Shape& shape() const { return shape_; }
   int dim(int i) const { return shape_[static_cast<size_t>(i)]; }

@@ -22,7 +22,8 @@ ThreadPool::~ThreadPool() {
 }
 
 void ThreadPool::drain(int thread) {
-  for (int task = next_.fetch_add(1); task < tasks_; task = next_.fetch_add(1)) call_(ctx_, task, thread);
+  for (int task = next_.fetch_add(1); task < tasks_; task = next_.fetch_add(1))
+    call_(ctx_, task, thread);
 }
 
 void ThreadPool::run(int tasks, void* ctx, Trampoline call) {

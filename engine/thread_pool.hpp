@@ -32,7 +32,8 @@ class ThreadPool {
       for (int t = 0; t < tasks; ++t) fn(t, 0);
       return;
     }
-    run(tasks, &fn, [](void* ctx, int task, int thread) { (*static_cast<Fn*>(ctx))(task, thread); });
+    run(tasks, &fn,
+        [](void* ctx, int task, int thread) { (*static_cast<Fn*>(ctx))(task, thread); });
   }
 
   static int hardware_threads();

@@ -76,8 +76,8 @@ ModelDesc psn196(bool relu_after_conv) {
 }
 
 std::vector<std::string> builtin_model_names() {
-  return {"lenet-15", "lenet-15-relu", "lenet-12", "lenet-12-relu", "lenet-3",
-          "lenet-3-relu", "lenet-4", "lenet-4-relu", "psn-196", "psn-196-relu"};
+  return {"lenet-15",     "lenet-15-relu", "lenet-12",     "lenet-12-relu", "lenet-3",
+          "lenet-3-relu", "lenet-4",       "lenet-4-relu", "psn-196",       "psn-196-relu"};
 }
 
 ModelDesc by_name(const std::string& name) {

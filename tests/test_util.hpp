@@ -21,9 +21,9 @@ inline std::string cli() { return DOME_CLI; }
 inline bool file_exists(const std::string& path) { return std::ifstream(path).good(); }
 
 // Skips the current test with a message when a ../shared file is absent.
-#define DOME_REQUIRE_SHARED(relpath)                                                     \
+#define DOME_REQUIRE_SHARED(relpath)                                                    \
   do {                                                                                  \
-    if (!::dome::test::file_exists(::dome::test::shared_dir() + "/" + (relpath)))        \
+    if (!::dome::test::file_exists(::dome::test::shared_dir() + "/" + (relpath)))       \
       GTEST_SKIP() << "../shared/" << (relpath) << " is absent; skipping (see README)"; \
   } while (0)
 

@@ -37,8 +37,8 @@ uint16_t float_to_half(float f) {
   const uint16_t sign = static_cast<uint16_t>((x >> 16) & 0x8000u);
   const uint32_t abs = x & 0x7fffffffu;
   if (abs >= 0x7f800000u) return sign | (abs > 0x7f800000u ? 0x7e00u : 0x7c00u);  // NaN / inf
-  if (abs >= 0x477ff000u) return sign | 0x7c00u;                               // overflow
-  if (abs < 0x38800000u) {                                                      // subnormal or zero
+  if (abs >= 0x477ff000u) return sign | 0x7c00u;                                  // overflow
+  if (abs < 0x38800000u) {  // subnormal or zero
     if (abs < 0x33000000u) return sign;
     const uint32_t mant = (abs & 0x7fffffu) | 0x800000u;
     const int shift = 113 - static_cast<int>(abs >> 23) + 13;

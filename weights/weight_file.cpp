@@ -99,9 +99,10 @@ void WeightFile::validate(const std::string& where) const {
                   ", expected " + shape_to_string(want));
     for (size_t i = 0; i < table.size(); ++i)
       if (!(std::fabs(it->second[i] - table[i]) <= kOrientationTolerance))
-        throw Error(where + ": orientation table differs from Dome's quarter-dome table at "
-                    "orientation " + std::to_string(i / 9) +
-                    "; these weights were made for a different table");
+        throw Error(where +
+                    ": orientation table differs from Dome's quarter-dome table at "
+                    "orientation " +
+                    std::to_string(i / 9) + "; these weights were made for a different table");
   }
   for (const auto& [name, t] : tensors)
     if (!expected.count(name))
@@ -120,8 +121,8 @@ void WeightFile::require_model(const ModelDesc& expected, const std::string& whe
   const auto want = expected.tensor_specs();
   for (size_t i = 0; i < std::min(have.size(), want.size()); ++i)
     if (have[i].shape != want[i].shape || have[i].name != want[i].name) {
-      msg += "; first difference: " + have[i].name + " " + shape_to_string(have[i].shape) +
-             " vs " + want[i].name + " " + shape_to_string(want[i].shape);
+      msg += "; first difference: " + have[i].name + " " + shape_to_string(have[i].shape) + " vs " +
+             want[i].name + " " + shape_to_string(want[i].shape);
       break;
     }
   throw Error(msg);
@@ -140,8 +141,11 @@ std::string WeightFile::serialize(DType dtype) const {
     // The orientation table stays f32 on disk: it is checked to 1e-6.
     const DType d = name == kOrientationTensor ? DType::F32 : dtype;
     const size_t bytes = t.size() * dtype_size(d);
-    header["tensors"].push_back(
-        {{"name", name}, {"shape", t.shape()}, {"dtype", dtype_name(d)}, {"offset", offset}, {"bytes", bytes}});
+    header["tensors"].push_back({{"name", name},
+                                 {"shape", t.shape()},
+                                 {"dtype", dtype_name(d)},
+                                 {"offset", offset},
+                                 {"bytes", bytes}});
     layout.push_back({&t, offset});
     offset = align_up(offset + bytes);
   }
@@ -208,9 +212,10 @@ WeightFile WeightFile::read(const std::string& path) {
 
 WeightFile WeightFile::parse(const uint8_t* bytes, size_t size, const std::string& name) {
   if (size < kPrefixBytes)
-    throw Error(name + ": truncated: " + std::to_string(size) + " bytes, the fixed header alone is " +
-                std::to_string(kPrefixBytes));
-  if (std::memcmp(bytes, kMagic, 8) != 0) throw Error(name + ": not a Dome weight file (bad magic)");
+    throw Error(name + ": truncated: " + std::to_string(size) +
+                " bytes, the fixed header alone is " + std::to_string(kPrefixBytes));
+  if (std::memcmp(bytes, kMagic, 8) != 0)
+    throw Error(name + ": not a Dome weight file (bad magic)");
   const uint32_t version = get<uint32_t>(bytes + 8);
   const uint32_t bom = get<uint32_t>(bytes + 12);
   if (bom != kByteOrderMark)
@@ -220,7 +225,8 @@ WeightFile WeightFile::parse(const uint8_t* bytes, size_t size, const std::strin
                 " (this build reads version " + std::to_string(kWeightFormatVersion) + ")");
   const uint64_t header_bytes = get<uint64_t>(bytes + 16);
   const uint64_t data_bytes = get<uint64_t>(bytes + 24);
-  if (header_bytes > kMaxHeaderBytes) throw Error(name + ": header length " + std::to_string(header_bytes) + " is absurd");
+  if (header_bytes > kMaxHeaderBytes)
+    throw Error(name + ": header length " + std::to_string(header_bytes) + " is absurd");
   const uint64_t data_offset = align_up(kPrefixBytes + header_bytes);
   if (data_bytes > kMaxFileBytes || data_offset + data_bytes != size)
     throw Error(name + ": " + (data_offset + data_bytes > size ? "truncated" : "trailing bytes") +
@@ -237,7 +243,8 @@ WeightFile WeightFile::parse(const uint8_t* bytes, size_t size, const std::strin
     throw Error(name + ": header is not valid JSON: " + e.what());
   }
   try {
-    if (header.value("format", "") != "dome-weights") throw Error(name + ": header format is not 'dome-weights'");
+    if (header.value("format", "") != "dome-weights")
+      throw Error(name + ": header format is not 'dome-weights'");
     w.model = ModelDesc::from_json(header.at("model"));
     w.metadata = header.value("metadata", nlohmann::json::object());
     const auto& list = header.at("tensors");
@@ -248,27 +255,32 @@ WeightFile WeightFile::parse(const uint8_t* bytes, size_t size, const std::strin
       const std::string where = name + ": tensor '" + tname + "'";
       if (w.tensors.count(tname)) throw Error(where + " appears twice");
       const Shape shape = e.at("shape").get<Shape>();
-      if (shape.size() > kMaxRank) throw Error(where + ": rank " + std::to_string(shape.size()) + " > 4");
+      if (shape.size() > kMaxRank)
+        throw Error(where + ": rank " + std::to_string(shape.size()) + " > 4");
       uint64_t elements = 1;
       for (int d : shape) {
         if (d <= 0) throw Error(where + ": bad dimension " + std::to_string(d));
         elements *= static_cast<uint64_t>(d);
-        if (elements > data_bytes) throw Error(where + ": shape " + shape_to_string(shape) + " exceeds the data region");
+        if (elements > data_bytes)
+          throw Error(where + ": shape " + shape_to_string(shape) + " exceeds the data region");
       }
       const DType dtype = dtype_from_name(e.at("dtype").get<std::string>(), where);
       const uint64_t offset = e.at("offset").get<uint64_t>();
       const uint64_t nbytes = e.at("bytes").get<uint64_t>();
       if (nbytes != elements * dtype_size(dtype))
-        throw Error(where + ": " + std::to_string(nbytes) + " bytes do not match shape " + shape_to_string(shape));
+        throw Error(where + ": " + std::to_string(nbytes) + " bytes do not match shape " +
+                    shape_to_string(shape));
       if (offset % kDataAlignment != 0) throw Error(where + ": offset not 64-byte aligned");
-      if (offset > data_bytes || nbytes > data_bytes - offset) throw Error(where + ": lies outside the data region");
+      if (offset > data_bytes || nbytes > data_bytes - offset)
+        throw Error(where + ": lies outside the data region");
       if (crc32_of(data + offset, nbytes) != e.at("crc32").get<uint32_t>())
         throw Error(where + ": checksum mismatch");
       Tensor t(shape);
       if (dtype == DType::F32) {
         std::memcpy(t.data(), data + offset, nbytes);
       } else {
-        for (size_t i = 0; i < elements; ++i) t[i] = half_to_float(get<uint16_t>(data + offset + 2 * i));
+        for (size_t i = 0; i < elements; ++i)
+          t[i] = half_to_float(get<uint16_t>(data + offset + 2 * i));
       }
       w.tensors.emplace(tname, std::move(t));
     }
@@ -301,9 +313,10 @@ WeightFile random_weights(const ModelDesc& model, uint64_t seed) {
     std::copy(flat.begin(), flat.end(), table.data());
     w.tensors.emplace(kOrientationTensor, std::move(table));
   }
-  w.metadata = {{"trained", false},
-                {"source", {{"kind", "random"}, {"seed", seed}}},
-                {"notes", "seeded random weights for benchmarking; not trained, scores mean nothing"}};
+  w.metadata = {
+      {"trained", false},
+      {"source", {{"kind", "random"}, {"seed", seed}}},
+      {"notes", "seeded random weights for benchmarking; not trained, scores mean nothing"}};
   return w;
 }
 

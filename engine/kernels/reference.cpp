@@ -41,11 +41,13 @@ void maxpool(const float* in, int C, int H, int W, int kernel, int stride, float
       }
 }
 
-void fully_connected(const float* x, int M, int K, const float* w, const float* bias, int N, float* y) {
+void fully_connected(const float* x, int M, int K, const float* w, const float* bias, int N,
+                     float* y) {
   for (int m = 0; m < M; ++m)
     for (int o = 0; o < N; ++o) {
       float sum = 0.f;
-      for (int k = 0; k < K; ++k) sum += x[static_cast<long>(m) * K + k] * w[static_cast<long>(o) * K + k];
+      for (int k = 0; k < K; ++k)
+        sum += x[static_cast<long>(m) * K + k] * w[static_cast<long>(o) * K + k];
       y[static_cast<long>(m) * N + o] = sum + bias[o];
     }
 }

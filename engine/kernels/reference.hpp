@@ -12,7 +12,8 @@ void conv2d(const float* in, int C, int H, int W, const float* w, const float* b
 // Max over kernel x kernel windows (no padding); OH = (H - k) / s + 1.
 void maxpool(const float* in, int C, int H, int W, int kernel, int stride, float* out);
 // y[m][o] = bias[o] + sum_k x[m][k] * w[o][k]   (w is OI: out x in)
-void fully_connected(const float* x, int M, int K, const float* w, const float* bias, int N, float* y);
+void fully_connected(const float* x, int M, int K, const float* w, const float* bias, int N,
+                     float* y);
 void relu(float* x, long n);
 // Softmax over each row of length n (max-subtracted).
 void softmax(float* x, int rows, int n);

@@ -27,13 +27,13 @@
 namespace dome::simd {
 
 struct ConvGeom {
-  int C, H, W;   // input image
-  int K;         // kernel size (square)
-  int OH, OW;    // valid output size
-  int Q;         // output channels per register tile
-  int groups;    // output channels padded = groups * Q
-  int nvec;      // flat output vectors per channel: ceil(((OH-1)*W + OW) / lanes)
-  int cstride;   // floats between output channels of the flat buffer (nvec * lanes)
+  int C, H, W;  // input image
+  int K;        // kernel size (square)
+  int OH, OW;   // valid output size
+  int Q;        // output channels per register tile
+  int groups;   // output channels padded = groups * Q
+  int nvec;     // flat output vectors per channel: ceil(((OH-1)*W + OW) / lanes)
+  int cstride;  // floats between output channels of the flat buffer (nvec * lanes)
 };
 
 struct GemmArgs {

@@ -79,15 +79,19 @@ void check_conv(const simd::KernelSet& ks, const ConvCase& cc, std::mt19937& rng
     got.fill(NAN);
     Tensor guard({cc.O * PH * PW + 64});
     guard.fill(12345.f);
-    ks.pool2_bias_act(flat.data(), cc.O, g.cstride, g.W, g.OH, g.OW, b.data(), cc.relu, guard.data());
-    for (size_t i = 0; i < pooled.size(); ++i) ASSERT_NEAR(guard[i], pooled[i], tol) << "index " << i;
-    for (size_t i = pooled.size(); i < guard.size(); ++i) ASSERT_EQ(guard[i], 12345.f) << "wrote past the end";
+    ks.pool2_bias_act(flat.data(), cc.O, g.cstride, g.W, g.OH, g.OW, b.data(), cc.relu,
+                      guard.data());
+    for (size_t i = 0; i < pooled.size(); ++i)
+      ASSERT_NEAR(guard[i], pooled[i], tol) << "index " << i;
+    for (size_t i = pooled.size(); i < guard.size(); ++i)
+      ASSERT_EQ(guard[i], 12345.f) << "wrote past the end";
   } else {
     Tensor guard({static_cast<int>(want.size()) + 64});
     guard.fill(12345.f);
     ks.bias_act(flat.data(), cc.O, g.cstride, g.W, g.OH, g.OW, b.data(), cc.relu, guard.data());
     for (size_t i = 0; i < want.size(); ++i) ASSERT_NEAR(guard[i], want[i], tol) << "index " << i;
-    for (size_t i = want.size(); i < guard.size(); ++i) ASSERT_EQ(guard[i], 12345.f) << "wrote past the end";
+    for (size_t i = want.size(); i < guard.size(); ++i)
+      ASSERT_EQ(guard[i], 12345.f) << "wrote past the end";
   }
 }
 
@@ -106,7 +110,8 @@ TEST_P(SimdKernels, ConvMatchesReferenceOnRandomOddShapes) {
   std::uniform_int_distribution<int> c(1, 9), o(1, 23), hw(5, 41), kpick(0, 1), flag(0, 1);
   for (int trial = 0; trial < 40; ++trial) {
     const int K = kpick(rng) ? 5 : 3;
-    ConvCase cc{c(rng), std::max(K, hw(rng)), std::max(K, hw(rng)), o(rng), K, flag(rng) == 1, flag(rng) == 1};
+    ConvCase cc{c(rng), std::max(K, hw(rng)), std::max(K, hw(rng)), o(rng),
+                K,      flag(rng) == 1,       flag(rng) == 1};
     if (cc.pool && (cc.H - K + 1 < 2 || cc.W - K + 1 < 2)) cc.pool = false;
     check_conv(*ks, cc, rng);
   }
@@ -120,10 +125,13 @@ void check_gemm(const simd::KernelSet& ks, int M, int K, int N, bool relu, std::
   test::fill_uniform(x, rng);
   test::fill_uniform(w, rng);
   test::fill_uniform(b, rng);
-  std::vector<float> packed(static_cast<size_t>(panels) * K * NR, 0.f), bias(static_cast<size_t>(panels) * NR, 0.f);
+  std::vector<float> packed(static_cast<size_t>(panels) * K * NR, 0.f),
+      bias(static_cast<size_t>(panels) * NR, 0.f);
   for (int n = 0; n < N; ++n) {
     bias[n] = b[n];
-    for (int k = 0; k < K; ++k) packed[(static_cast<size_t>(n / NR) * K + k) * NR + n % NR] = w[static_cast<size_t>(n) * K + k];
+    for (int k = 0; k < K; ++k)
+      packed[(static_cast<size_t>(n / NR) * K + k) * NR + n % NR] =
+          w[static_cast<size_t>(n) * K + k];
   }
   const long ldc = static_cast<long>(panels) * NR;
   Tensor got({M, static_cast<int>(ldc)});
@@ -134,7 +142,9 @@ void check_gemm(const simd::KernelSet& ks, int M, int K, int N, bool relu, std::
   if (relu) ref::relu(want.data(), static_cast<long>(want.size()));
   const float tol = reduction_tolerance(K, 1.f);
   for (int m = 0; m < M; ++m)
-    for (int n = 0; n < N; ++n) ASSERT_NEAR(got[m * ldc + n], want[static_cast<size_t>(m) * N + n], tol) << "m " << m << " n " << n;
+    for (int n = 0; n < N; ++n)
+      ASSERT_NEAR(got[m * ldc + n], want[static_cast<size_t>(m) * N + n], tol)
+          << "m " << m << " n " << n;
 }
 
 TEST_P(SimdKernels, GemmMatchesReferenceOnRandomShapes) {
@@ -145,7 +155,8 @@ TEST_P(SimdKernels, GemmMatchesReferenceOnRandomShapes) {
   check_gemm(*ks, 13, 500, 196, false, rng);
   check_gemm(*ks, 1, 500, 2, false, rng);
   std::uniform_int_distribution<int> m(1, 20), k(1, 600), n(1, 150);
-  for (int trial = 0; trial < 30; ++trial) check_gemm(*ks, m(rng), k(rng), n(rng), trial % 2 == 0, rng);
+  for (int trial = 0; trial < 30; ++trial)
+    check_gemm(*ks, m(rng), k(rng), n(rng), trial % 2 == 0, rng);
 }
 
 TEST_P(SimdKernels, GemmResultDoesNotDependOnRowTiling) {
@@ -154,7 +165,8 @@ TEST_P(SimdKernels, GemmResultDoesNotDependOnRowTiling) {
   const int M = 17, K = 777, N = 70, NR = ks->gemm_nr, panels = (N + NR - 1) / NR;
   Tensor x({M, K});
   test::fill_uniform(x, rng);
-  std::vector<float> packed(static_cast<size_t>(panels) * K * NR), bias(static_cast<size_t>(panels) * NR);
+  std::vector<float> packed(static_cast<size_t>(panels) * K * NR),
+      bias(static_cast<size_t>(panels) * NR);
   std::uniform_real_distribution<float> d(-1, 1);
   for (auto& v : packed) v = d(rng);
   for (auto& v : bias) v = d(rng);
@@ -162,7 +174,9 @@ TEST_P(SimdKernels, GemmResultDoesNotDependOnRowTiling) {
   Tensor all({M, static_cast<int>(ldc)}), one({1, static_cast<int>(ldc)});
   ks->gemm({x.data(), K, M, K, packed.data(), bias.data(), false, all.data(), ldc}, 0, panels);
   for (int m = 0; m < M; ++m) {
-    ks->gemm({x.data() + static_cast<size_t>(m) * K, K, 1, K, packed.data(), bias.data(), false, one.data(), ldc}, 0, panels);
+    ks->gemm({x.data() + static_cast<size_t>(m) * K, K, 1, K, packed.data(), bias.data(), false,
+              one.data(), ldc},
+             0, panels);
     for (int n = 0; n < N; ++n) ASSERT_EQ(one[n], all[m * ldc + n]) << "row " << m << " col " << n;
   }
 }
@@ -172,7 +186,9 @@ TEST_P(SimdKernels, PeakLoopCountsFlops) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllIsas, SimdKernels, testing::Values(Isa::Avx2, Isa::Avx512),
-                         [](const testing::TestParamInfo<Isa>& i) { return std::string(isa_name(i.param)); });
+                         [](const testing::TestParamInfo<Isa>& i) {
+                           return std::string(isa_name(i.param));
+                         });
 
 }  // namespace
 }  // namespace dome

@@ -28,7 +28,9 @@ struct BenchSuite {
 std::map<std::string, BenchSuite>& bench_suites();
 
 struct RegisterBenchSuite {
-  RegisterBenchSuite(const std::string& name, BenchSuite suite) { bench_suites()[name] = std::move(suite); }
+  RegisterBenchSuite(const std::string& name, BenchSuite suite) {
+    bench_suites()[name] = std::move(suite);
+  }
 };
 
 // Median wall time in seconds of fn(), each timed run repeating fn until

@@ -20,14 +20,16 @@ int run(const Args& args) {
   const uint64_t seed = std::stoull(p.option("--seed", "1"));
   const bool fp16 = p.has("--fp16");
   p.finish();
-  if (model.empty() || out.empty()) throw Error(std::string("--model and -o are required\n") + kUsage);
+  if (model.empty() || out.empty())
+    throw Error(std::string("--model and -o are required\n") + kUsage);
   WeightFile w = random_weights(models::by_name(model), seed);
   w.write(out, fp16 ? DType::F16 : DType::F32);
   std::cout << "wrote " << out << ": " << model << ", seed " << seed << ", untrained\n";
   return kExitOk;
 }
 
-Register reg("random-weights", {"write seeded random (untrained) weights for a model", kUsage, &run});
+Register reg("random-weights",
+             {"write seeded random (untrained) weights for a model", kUsage, &run});
 
 }  // namespace
 }  // namespace dome::cli

@@ -55,7 +55,8 @@ void ArgParser::finish() {
 namespace {
 void print_help() {
   std::cout << "usage: dome COMMAND [ARGS]\n\ncommands:\n";
-  for (const auto& [name, cmd] : dome::cli::registry()) std::printf("  %-10s %s\n", name.c_str(), cmd.summary.c_str());
+  for (const auto& [name, cmd] : dome::cli::registry())
+    std::printf("  %-10s %s\n", name.c_str(), cmd.summary.c_str());
   std::cout << "\n`dome COMMAND --help` shows a command's options.\n";
 }
 }  // namespace
