@@ -26,5 +26,11 @@ foreach(area ${DOME_TEST_AREAS})
     DOME_TEST_DATA_DIR="${DOME_TEST_DATA_DIR}"
     DOME_CLI="$<TARGET_FILE:dome_cli>")
   add_dependencies(test_${area} dome_cli)
-  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  # An area may add set-up tests and properties (tests/<area>/area.cmake).
+  set(DOME_AREA_TEST_PROPERTIES)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/area.cmake)
+    include(${CMAKE_CURRENT_SOURCE_DIR}/${area}/area.cmake)
+  endif()
+  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 900 ${DOME_AREA_TEST_PROPERTIES})
 endforeach()
