@@ -291,6 +291,16 @@ WeightFile WeightFile::parse(const uint8_t* bytes, size_t size, const std::strin
   return w;
 }
 
+nlohmann::json read_weight_header(const std::string& path) {
+  WeightFile::read(path);  // validates everything, including the size limit
+  std::ifstream f(path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (bytes.size() < kPrefixBytes) throw Error(path + ": changed while being read");
+  const uint64_t header_bytes = get<uint64_t>(reinterpret_cast<const uint8_t*>(bytes.data()) + 16);
+  if (kPrefixBytes + header_bytes > bytes.size()) throw Error(path + ": changed while being read");
+  return nlohmann::json::parse(bytes.begin() + kPrefixBytes, bytes.begin() + kPrefixBytes + header_bytes);
+}
+
 WeightFile random_weights(const ModelDesc& model, uint64_t seed) {
   WeightFile w;
   w.model = model;

@@ -50,6 +50,11 @@ struct WeightFile {
   bool trained() const { return metadata.value("trained", false); }
 };
 
+// The JSON header of a weight file (model, metadata and the on-disk tensor
+// table with dtype, offset, bytes and crc32), after the whole file has been
+// validated by WeightFile::read. For `dome inspect`.
+nlohmann::json read_weight_header(const std::string& path);
+
 // Seeded random weights for benchmarks and tests, marked as untrained.
 WeightFile random_weights(const ModelDesc& model, uint64_t seed);
 

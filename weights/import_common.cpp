@@ -1,0 +1,170 @@
+#include "dome/weights/import_common.hpp"
+
+#include <fstream>
+
+#include "dome/engine/error.hpp"
+#include "dome/models/models.hpp"
+#include "dome/models/orientations.hpp"
+
+namespace dome::import {
+
+std::string read_file(const std::string& path, uint64_t max_bytes) {
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
+  if (!f) throw Error(path + ": cannot open");
+  const std::streamoff size = f.tellg();
+  if (size < 0) throw Error(path + ": cannot determine the file size (not a regular file?)");
+  if (static_cast<uint64_t>(size) > max_bytes)
+    throw Error(path + ": " + std::to_string(size) + " bytes is more than the " +
+                std::to_string(max_bytes) + " bytes any importable file may have");
+  std::string bytes(static_cast<size_t>(size), '\0');
+  f.seekg(0);
+  if (size > 0 && !f.read(&bytes[0], size)) throw Error(path + ": read failed");
+  return bytes;
+}
+
+uint64_t checked_elements(const std::vector<int64_t>& dims, const std::string& where) {
+  uint64_t n = 1;
+  for (int64_t d : dims) {
+    if (d <= 0) throw Error(where + ": bad dimension " + std::to_string(d));
+    // Checked before multiplying so the product cannot overflow.
+    if (static_cast<uint64_t>(d) > kMaxTensorElements ||
+        n * static_cast<uint64_t>(d) > kMaxTensorElements)
+      throw Error(where + ": shape claims more than " + std::to_string(kMaxTensorElements) +
+                  " elements; no Dome model has a tensor that large");
+    n *= static_cast<uint64_t>(d);
+  }
+  return n;
+}
+
+namespace {
+
+std::string describe_layer(const LayerDesc& l) {
+  std::string s = layer_type_name(l.type);
+  if (l.type == LayerType::Conv)
+    s += " " + std::to_string(l.in) + "->" + std::to_string(l.out) + " k" +
+         std::to_string(l.kernel) + " s" + std::to_string(l.stride) + " p" + std::to_string(l.pad);
+  if (l.type == LayerType::MaxPool)
+    s += " k" + std::to_string(l.kernel) + " s" + std::to_string(l.stride) + " p" +
+         std::to_string(l.pad);
+  if (l.type == LayerType::FullyConnected)
+    s += " " + std::to_string(l.in) + "->" + std::to_string(l.out);
+  return s;
+}
+
+LayerDesc to_desc(const SourceLayer& s) {
+  LayerDesc l;
+  l.type = s.type;
+  l.name = s.source_name;
+  l.in = s.in;
+  l.out = s.out;
+  l.kernel = s.kernel;
+  l.stride = s.stride;
+  l.pad = s.pad;
+  if (s.type != LayerType::Conv && s.type != LayerType::MaxPool)
+    l.kernel = 0, l.stride = 1, l.pad = 0;
+  if (s.type != LayerType::Conv && s.type != LayerType::FullyConnected) l.in = l.out = 0;
+  return l;
+}
+
+// Same computation, whatever the layers are called.
+bool same_structure(const LayerDesc& a, const LayerDesc& b) {
+  LayerDesc x = a;
+  x.name = b.name;
+  return x == b;
+}
+
+// Index of the first layer where `have` departs from `want`, or -1.
+int first_difference(const std::vector<LayerDesc>& have, const ModelDesc& want) {
+  const size_t n = std::max(have.size(), want.layers.size());
+  for (size_t i = 0; i < n; ++i)
+    if (i >= have.size() || i >= want.layers.size() || !same_structure(have[i], want.layers[i]))
+      return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace
+
+std::string describe(const std::vector<SourceLayer>& layers) {
+  std::string s;
+  for (const auto& l : layers) s += (s.empty() ? "" : ", ") + describe_layer(to_desc(l));
+  return s;
+}
+
+WeightFile assemble(std::vector<SourceLayer> layers, const Shape& input,
+                    const ImportOptions& options, nlohmann::json source, bool trained,
+                    const std::string& where) {
+  // Dome's classifiers end in logits; a source net that ends in a softmax over
+  // two classes computes the same ranking and `dome classify` prints the
+  // softmax anyway, so the layer is dropped and recorded, not hidden.
+  if (layers.size() >= 2 && layers.back().type == LayerType::Softmax &&
+      layers[layers.size() - 2].type == LayerType::FullyConnected &&
+      layers[layers.size() - 2].out == 2) {
+    source["dropped_layers"].push_back(
+        {{"name", layers.back().source_name},
+         {"type", "softmax"},
+         {"why", "Dome's classifiers output the two logits; dome classify reports their softmax"}});
+    layers.pop_back();
+  }
+  std::vector<LayerDesc> have;
+  for (const auto& l : layers) have.push_back(to_desc(l));
+
+  ModelDesc target;
+  if (!options.model.empty()) {
+    target = models::by_name(options.model);
+  } else {
+    bool found = false;
+    for (const auto& name : models::builtin_model_names()) {
+      ModelDesc m = models::by_name(name);
+      if (m.input == input && first_difference(have, m) < 0) {
+        target = m;
+        found = true;
+        break;
+      }
+    }
+    if (!found) {
+      std::string known;
+      for (const auto& n : models::builtin_model_names()) known += (known.empty() ? "" : ", ") + n;
+      throw Error(where + ": the network (input " + shape_to_string(input) + ": " +
+                  describe(layers) + ") is none of Dome's models (" + known + ")");
+    }
+  }
+  if (target.input != input)
+    throw Error(where + ": the network's input is " + shape_to_string(input) + ", model '" +
+                target.name + "' takes " + shape_to_string(target.input));
+  const int diff = first_difference(have, target);
+  if (diff >= 0) {
+    const size_t i = static_cast<size_t>(diff);
+    const std::string got =
+        i < have.size() ? "'" + layers[i].source_name + "' (" + describe_layer(have[i]) + ")"
+                        : "the end of the network";
+    const std::string want =
+        i < target.layers.size() ? describe_layer(target.layers[i]) : "the end of the network";
+    throw Error(where + ": layer " + std::to_string(i + 1) + " is " + got + " where model '" +
+                target.name + "' has " + want + "; the network is: " + describe(layers));
+  }
+
+  WeightFile w;
+  w.model = target;
+  for (size_t i = 0; i < layers.size(); ++i) {
+    if (!target.layers[i].has_weights()) continue;
+    w.tensors[target.layers[i].name + ".weight"] = std::move(layers[i].weight);
+    w.tensors[target.layers[i].name + ".bias"] = std::move(layers[i].bias);
+  }
+  if (models::is_proposal_model(target)) {
+    if (!options.dome_orientations)
+      throw Error(where + ": model '" + target.name +
+                  "' needs the orientation table its outputs refer to, and this file cannot carry "
+                  "one; pass --orientations dome if the weights were trained for Dome's "
+                  "quarter-dome table (models/orientations.hpp)");
+    Tensor table({models::kDomeOrientations, 3, 3});
+    const auto flat = models::quarter_dome_table_flat();
+    std::copy(flat.begin(), flat.end(), table.data());
+    w.tensors.emplace(kOrientationTensor, std::move(table));
+    source["orientation_table"] = "Dome's quarter-dome table, as stated with --orientations dome";
+  }
+  w.metadata = {{"trained", trained}, {"source", std::move(source)}};
+  w.validate(where);
+  return w;
+}
+
+}  // namespace dome::import
