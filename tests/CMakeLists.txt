@@ -34,3 +34,8 @@ foreach(area ${DOME_TEST_AREAS})
   gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 900 ${DOME_AREA_TEST_PROPERTIES})
 endforeach()
+
+# cmake --install and find_package(Dome) from a separate project.
+add_test(NAME install_and_find_package
+         COMMAND bash ${CMAKE_SOURCE_DIR}/tools/check_install.sh ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/install-check)
+set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "score of image 0")
