@@ -298,7 +298,8 @@ nlohmann::json read_weight_header(const std::string& path) {
   if (bytes.size() < kPrefixBytes) throw Error(path + ": changed while being read");
   const uint64_t header_bytes = get<uint64_t>(reinterpret_cast<const uint8_t*>(bytes.data()) + 16);
   if (kPrefixBytes + header_bytes > bytes.size()) throw Error(path + ": changed while being read");
-  return nlohmann::json::parse(bytes.begin() + kPrefixBytes, bytes.begin() + kPrefixBytes + header_bytes);
+  return nlohmann::json::parse(bytes.begin() + kPrefixBytes,
+                               bytes.begin() + kPrefixBytes + header_bytes);
 }
 
 WeightFile random_weights(const ModelDesc& model, uint64_t seed) {

@@ -78,6 +78,7 @@ void run_networks(const BenchOptions& options, const BenchEmit& emit) {
               {"isa", isa_name(active_isa())},
               {"images_per_s", ips},
               {"ms_per_batch", s * 1e3},
+              {"mflop_per_image", flops / 1e6},
               {"gflops", gflops},
               {"peak_gflops", peak},
               {"fraction_of_peak", peak > 0 ? gflops / peak : 0.0}});

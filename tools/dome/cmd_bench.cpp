@@ -1,6 +1,7 @@
 // dome bench: measures every registered suite (networks here; encoders and
 // the detector register their own) and prints a table, or with --json one
 // object per measurement.
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -25,20 +26,50 @@ std::vector<int> parse_list(const std::string& s) {
   return out;
 }
 
-void print_row(const nlohmann::json& j) {
-  // A readable line per measurement, whatever the suite.
-  std::string line;
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    std::string v = it.value().is_number_float() ? "" : it.value().dump();
-    if (it.value().is_number_float()) {
+// Prints a suite's measurements as an aligned table (columns in order of
+// first appearance; the suite name is the heading).
+void print_table(const std::vector<nlohmann::json>& rows) {
+  // JSON objects keep keys sorted; lead with the columns people read first.
+  std::vector<std::string> columns;
+  for (const char* key :
+       {"model", "encoder", "stage", "scene", "batch", "threads", "isa", "images_per_s",
+        "candidates_per_s", "gflops", "peak_gflops", "fraction_of_peak"})
+    for (const auto& r : rows)
+      if (r.contains(key)) {
+        columns.push_back(key);
+        break;
+      }
+  for (const auto& r : rows)
+    for (auto it = r.begin(); it != r.end(); ++it)
+      if (it.key() != "suite" &&
+          std::find(columns.begin(), columns.end(), it.key()) == columns.end())
+        columns.push_back(it.key());
+  auto cell = [](const nlohmann::json& v) {
+    if (v.is_number_float()) {
       char buf[32];
-      std::snprintf(buf, sizeof buf, "%.4g", it.value().get<double>());
-      v = buf;
+      const double d = v.get<double>();
+      std::snprintf(buf, sizeof buf, d >= 100 ? "%.0f" : (d >= 1 ? "%.2f" : "%.3f"), d);
+      return std::string(buf);
     }
-    if (!v.empty() && v.front() == '"') v = v.substr(1, v.size() - 2);
-    line += it.key() + "=" + v + "  ";
+    if (v.is_string()) return v.get<std::string>();
+    return v.is_null() ? std::string("-") : v.dump();
+  };
+  std::vector<size_t> width(columns.size());
+  for (size_t c = 0; c < columns.size(); ++c) {
+    width[c] = columns[c].size();
+    for (const auto& r : rows)
+      width[c] = std::max(width[c], r.contains(columns[c]) ? cell(r[columns[c]]).size() : 1);
   }
-  std::cout << line << "\n" << std::flush;
+  for (size_t c = 0; c < columns.size(); ++c)
+    std::printf("%*s  ", static_cast<int>(width[c]), columns[c].c_str());
+  std::printf("\n");
+  for (const auto& r : rows) {
+    for (size_t c = 0; c < columns.size(); ++c)
+      std::printf("%*s  ", static_cast<int>(width[c]),
+                  r.contains(columns[c]) ? cell(r[columns[c]]).c_str() : "-");
+    std::printf("\n");
+  }
+  std::fflush(stdout);
 }
 
 int run(const Args& args) {
@@ -66,16 +97,25 @@ int run(const Args& args) {
   std::sort(order.begin(), order.end());
   for (const auto& w : wanted)
     if (!bench_suites().count(w)) throw Error("unknown bench suite '" + w + "'");
+  std::vector<nlohmann::json> rows;
   const BenchEmit emit = [&](const nlohmann::json& j) {
     if (json)
       std::cout << j.dump() << "\n" << std::flush;
-    else
-      print_row(j);
+    else {
+      rows.push_back(j);
+      std::cerr << "." << std::flush;  // progress while a suite runs
+    }
   };
   for (const auto& [_, name] : order) {
     if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), name) == wanted.end()) continue;
-    if (!json) std::cout << "== " << name << "\n";
+    rows.clear();
+    if (!json) std::cerr << name << " ";
     bench_suites()[name].run(options, emit);
+    if (!json) {
+      std::cerr << "\n";
+      std::cout << "== " << name << "\n";
+      print_table(rows);
+    }
   }
   return kExitOk;
 }
