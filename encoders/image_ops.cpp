@@ -1,0 +1,84 @@
+#include "dome/encoders/image_ops.hpp"
+
+#include <emmintrin.h>  // SSE2: baseline x86-64
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <vector>
+
+namespace dome::image_ops {
+
+void dilate3x3(const float* in, int size, float* out) {
+  const int p = size + 2;
+  // Column maxima of three padded rows; the caller's sizes are small (60).
+  float colmax[4096 + 8];
+  for (int r = 0; r < size; ++r) {
+    const float* a = in + static_cast<size_t>(r) * p;
+    const float* b = a + p;
+    const float* c = b + p;
+    int j = 0;
+    for (; j + 4 <= p; j += 4)
+      _mm_storeu_ps(colmax + j, _mm_max_ps(_mm_loadu_ps(a + j),
+                                           _mm_max_ps(_mm_loadu_ps(b + j), _mm_loadu_ps(c + j))));
+    for (; j < p; ++j) colmax[j] = std::max(a[j], std::max(b[j], c[j]));
+    float* o = out + static_cast<size_t>(r) * size;
+    j = 0;
+    for (; j + 4 <= size; j += 4)
+      _mm_storeu_ps(o + j,
+                    _mm_max_ps(_mm_loadu_ps(colmax + j), _mm_max_ps(_mm_loadu_ps(colmax + j + 1),
+                                                                    _mm_loadu_ps(colmax + j + 2))));
+    for (; j < size; ++j) o[j] = std::max(colmax[j], std::max(colmax[j + 1], colmax[j + 2]));
+  }
+}
+
+void minmax_to_255(float* const* planes, int count, int pixels) {
+  float lo = FLT_MAX, hi = -FLT_MAX;
+  for (int c = 0; c < count; ++c) {
+    const float* v = planes[c];
+    __m128 vlo = _mm_set1_ps(lo), vhi = _mm_set1_ps(hi);
+    int i = 0;
+    for (; i + 4 <= pixels; i += 4) {
+      const __m128 x = _mm_loadu_ps(v + i);
+      vlo = _mm_min_ps(vlo, x);
+      vhi = _mm_max_ps(vhi, x);
+    }
+    alignas(16) float l[4], h[4];
+    _mm_store_ps(l, vlo);
+    _mm_store_ps(h, vhi);
+    for (int k = 0; k < 4; ++k) {
+      lo = std::min(lo, l[k]);
+      hi = std::max(hi, h[k]);
+    }
+    for (; i < pixels; ++i) {
+      lo = std::min(lo, v[i]);
+      hi = std::max(hi, v[i]);
+    }
+  }
+  // cv::normalize: scale and shift in double, applied in float.
+  const double smin = lo, smax = hi;
+  const double scale = (smax - smin) > DBL_EPSILON ? 1.0 / (smax - smin) : 0.0;
+  const double shift = -smin * scale;
+  const float a = static_cast<float>(scale), b = static_cast<float>(shift);
+  const __m128 va = _mm_set1_ps(a), vb = _mm_set1_ps(b), v255 = _mm_set1_ps(255.f);
+  const __m128 zero = _mm_setzero_ps();
+  for (int c = 0; c < count; ++c) {
+    float* v = planes[c];
+    int i = 0;
+    for (; i + 4 <= pixels; i += 4) {
+      // Normalized value in float, then x255 and round to nearest even
+      // (cvtps2dq under the default rounding mode, as OpenCV's cvRound).
+      __m128 x = _mm_add_ps(_mm_mul_ps(_mm_loadu_ps(v + i), va), vb);
+      x = _mm_mul_ps(x, v255);
+      __m128 r = _mm_cvtepi32_ps(_mm_cvtps_epi32(x));
+      r = _mm_min_ps(_mm_max_ps(r, zero), v255);
+      _mm_storeu_ps(v + i, r);
+    }
+    for (; i < pixels; ++i) {
+      const float x = (v[i] * a + b) * 255.f;
+      v[i] = std::min(255.f, std::max(0.f, static_cast<float>(std::nearbyint(x))));
+    }
+  }
+}
+
+}  // namespace dome::image_ops

@@ -1,0 +1,18 @@
+// The image steps GPD applies after filling cells, written for the encoders'
+// padded float planes: 3x3 dilation (OpenCV's cv::dilate with a 3x3 rectangle:
+// border pixels use the neighbours that exist) and min-max scaling to 0..255
+// with the arithmetic of cv::normalize(NORM_MINMAX, CV_32F) followed by
+// convertTo(CV_8U, 255) (float scale, round half to even, saturate).
+#pragma once
+
+namespace dome::image_ops {
+
+// in: (size+2) x (size+2) plane, row stride size+2, with a zero border and
+// values >= 0 (so the zero border never wins); out: size x size, stride size.
+void dilate3x3(const float* in, int size, float* out);
+
+// Joint min-max scaling of `count` planes of `pixels` floats each, in place,
+// to the integer values 0..255 (as floats). If max == min all become 0.
+void minmax_to_255(float* const* planes, int count, int pixels);
+
+}  // namespace dome::image_ops
