@@ -15,6 +15,7 @@
 #include <cstring>
 #include <string>
 
+#include "dome/encoders/grasp_image_detail.hpp"
 #include "dome/encoders/image_ops.hpp"
 #include "dome/engine/error.hpp"
 
@@ -62,14 +63,7 @@ const char* grasp_image_kind_name(GraspImageKind kind) {
   return "?";
 }
 
-namespace {
-
-// Where each projection's images go in the output item (-1: not produced).
-struct Layout {
-  int channels, projections;
-  bool height, shadow;
-  int normal_ch[3], height_ch[3], shadow_ch[3];
-};
+namespace grasp_detail {
 
 Layout layout_of(GraspImageKind kind) {
   switch (kind) {
@@ -85,79 +79,9 @@ Layout layout_of(GraspImageKind kind) {
   throw Error("grasp images: unknown kind");
 }
 
-// One candidate's constants.
-struct Setup {
-  double R[3][3];  // world -> hand: rows approach, binormal, axis
-  double s[3];     // sample
-  float sf[3];
-  float radius2;
-  double x0, x1, y0, y1, z0, z1;  // strict image cuboid, hand frame
-  double k0, k1, k2;              // cells per metre along x, y, z
-  double iu0, iu1, iu2;           // 1 / cuboid size along x, y, z
-  double sx, sy, sz, cell;  // cuboid sizes, 1 / S
-  double cb, ct, cc, chalf, chh;  // closing region
-  int size;
+}  // namespace grasp_detail
 
-  void to_hand(double px, double py, double pz, double& hx, double& hy, double& hz) const {
-    const double dx = px - s[0], dy = py - s[1], dz = pz - s[2];
-    hx = R[0][0] * dx + R[0][1] * dy + R[0][2] * dz;
-    hy = R[1][0] * dx + R[1][1] * dy + R[1][2] * dz;
-    hz = R[2][0] * dx + R[2][1] * dy + R[2][2] * dz;
-  }
-  bool in_cuboid(double hx, double hy, double hz) const {
-    return hx > x0 && hx < x1 && hy > y0 && hy < y1 && hz > z0 && hz < z1;
-  }
-  bool in_closing(double hx, double hy, double hz) const {
-    return hx > cb && hx < ct && std::fabs(hy - cc) < chalf && std::fabs(hz) < chh;
-  }
-  // World AABB of a hand-frame box.
-  void world_box(const double lo[3], const double hi[3], Eigen::Vector3d& wlo,
-                 Eigen::Vector3d& whi) const {
-    for (int j = 0; j < 3; ++j) {
-      double c = s[j], h = 0;
-      for (int k = 0; k < 3; ++k) {
-        c += R[k][j] * 0.5 * (lo[k] + hi[k]);
-        h += std::fabs(R[k][j]) * 0.5 * (hi[k] - lo[k]);
-      }
-      wlo[j] = c - h;
-      whi[j] = c + h;
-    }
-  }
-};
-
-struct Projection {
-  std::vector<float> best;      // farthest squared distance so far, -1 = none
-  std::vector<uint32_t> win;    // its point index
-  std::vector<double> hsum;     // sum of weight * value
-  std::vector<uint32_t> count;  // sum of weights; 0 = untouched
-  std::vector<int> touched;
-  std::vector<double> ssum;  // occlusion points
-  std::vector<uint32_t> scount;
-  std::vector<int> stouched;
-
-  void init(int cells) {
-    best.assign(cells, -1.f);
-    win.assign(cells, 0);
-    hsum.assign(cells, 0.0);
-    count.assign(cells, 0);
-    ssum.assign(cells, 0.0);
-    scount.assign(cells, 0);
-    touched.reserve(cells);
-    stouched.reserve(cells);
-  }
-};
-
-struct Workspace {
-  Projection proj[3];
-  std::vector<float> planes;  // 5 padded planes
-  std::vector<uint32_t> neighbours;
-  std::vector<uint64_t> bits;
-  std::vector<double> steps;  // U_k
-};
-
-constexpr double kSqrt3 = 1.7320508075688772;
-
-}  // namespace
+using namespace grasp_detail;
 
 GraspImageEncoder::GraspImageEncoder(GraspImageKind kind, ImageGeometry image, HandGeometry hand,
                                      OcclusionParams occlusion)
@@ -169,23 +93,16 @@ GraspImageEncoder::GraspImageEncoder(GraspImageKind kind, ImageGeometry image, H
     throw Error("grasp images: occlusion voxel_size must be positive");
   if (occlusion_.steps < 0 || occlusion_.steps > 100000)
     throw Error("grasp images: occlusion steps must be in 0..100000");
+  if (occlusion_.realizations < 1 || occlusion_.realizations > grasp_detail::kMaxRealizations ||
+      occlusion_.realizations % 2 == 0)
+    throw Error("grasp images: occlusion realizations must be odd, 1..15");
 }
 
 double GraspImageEncoder::neighbourhood_radius() const {
   return std::max({image_.volume_depth, image_.volume_height / 2, image_.volume_width});
 }
 
-namespace {
-
-struct Job {
-  const EncoderCloud* cloud;
-  const Layout* layout;
-  const ImageGeometry* image;
-  const HandGeometry* hand;
-  double radius;
-  double voxel;
-  int steps;
-};
+namespace grasp_detail {
 
 Setup make_setup(const Job& job, const HandFrame& f) {
   Setup st;
@@ -223,17 +140,9 @@ Setup make_setup(const Job& job, const HandFrame& f) {
   return st;
 }
 
-// GPD's cell: floor(((h - lo) / size) / (1 / S)), clamped to S - 1. A
-// multiplication gives the same integer except within rounding of a cell
-// border, where the exact divisions decide (GPD's candidates put the sample
-// itself exactly on a border: h = 0 and bottom a multiple of 5 mm).
-inline int cell_of(double e, double size, double k, double cell, int S) {
-  const double f = e * k;
-  int c = static_cast<int>(f);
-  const double r = f - c;
-  if (r < 1e-7 || r > 1 - 1e-7) c = static_cast<int>(std::floor((e / size) / cell));
-  return std::min(c, S - 1);
-}
+}  // namespace grasp_detail
+
+namespace {
 
 template <int NP, bool HEIGHT>
 inline void add_point(const Setup& st, Workspace& ws, double hx, double hy, double hz, float d2,
@@ -264,131 +173,6 @@ inline void add_point(const Setup& st, Workspace& ws, double hx, double hy, doub
       pr.win[c] = index;
     }
   }
-}
-
-inline void add_occlusion_point(const Setup& st, Workspace& ws, double hx, double hy, double hz) {
-  const int S = st.size;
-  const double e0 = hx - st.x0, e1 = hy - st.y0, e2 = hz - st.z0;
-  const int c0 = cell_of(e0, st.sx, st.k0, st.cell, S);
-  const int c1 = cell_of(e1, st.sy, st.k1, st.cell, S);
-  const int c2 = cell_of(e2, st.sz, st.k2, st.cell, S);
-  const int cell[3] = {(S - 1 - c0) * S + c1, (S - 1 - c2) * S + c1, (S - 1 - c2) * S + c0};
-  const double value[3] = {e2 * st.iu2, e0 * st.iu0, e1 * st.iu1};
-  for (int p = 0; p < 3; ++p) {
-    Projection& pr = ws.proj[p];
-    const int c = cell[p];
-    if (pr.scount[c] == 0) pr.stouched.push_back(c);
-    pr.scount[c] += 1;
-    pr.ssum[c] += value[p];
-  }
-}
-
-// Marks the 3 mm voxels GPD's occlusion would draw points in (evenly spaced
-// steps instead of random ones) for the neighbourhood points seen by each
-// camera, restricted to what can reach the cuboid, then adds the voxels'
-// low corners that lie inside the cuboid (all cameras' sets intersected).
-size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
-  const EncoderCloud& cloud = *job.cloud;
-  const double h = job.voxel, inv_h = 1.0 / h;
-  const double margin = h * kSqrt3 * 1.01 + 1e-9;
-  const double elo[3] = {st.x0 - margin, st.y0 - margin, st.z0 - margin};
-  const double ehi[3] = {st.x1 + margin, st.y1 + margin, st.z1 + margin};
-  Eigen::Vector3d wlo, whi;
-  st.world_box(elo, ehi, wlo, whi);
-  int lat_lo[3], dims[3];
-  for (int k = 0; k < 3; ++k) {
-    lat_lo[k] = static_cast<int>(std::floor(wlo[k] * inv_h)) - 1;
-    dims[k] = static_cast<int>(std::floor(whi[k] * inv_h)) + 1 - lat_lo[k] + 1;
-  }
-  const int wpr = (dims[0] + 63) / 64;
-  const size_t words = static_cast<size_t>(wpr) * dims[1] * dims[2];
-  const int ncam = static_cast<int>(cloud.cameras().size());
-
-  // Cameras that see at least one neighbourhood point.
-  uint32_t seen = 0;
-  for (uint32_t i : ws.neighbours) seen |= cloud.mask()[i];
-  int active = 0;
-  for (int c = 0; c < ncam; ++c) active += (seen >> c) & 1u;
-  if (active == 0) return 0;
-  ws.bits.assign(words * active, 0);
-
-  const int K = job.steps;
-  if (static_cast<int>(ws.steps.size()) != K) {
-    ws.steps.resize(K);
-    for (int k = 0; k < K; ++k) ws.steps[k] = K > 1 ? k / (K - 1.0) : 0.0;
-  }
-  int slot = 0;
-  for (int c = 0; c < ncam; ++c) {
-    if (!((seen >> c) & 1u)) continue;
-    uint64_t* bits = ws.bits.data() + words * slot++;
-    const Eigen::Vector3d& cam = cloud.cameras()[c];
-    double d[3] = {centroid[0] - cam[0], centroid[1] - cam[1], centroid[2] - cam[2]};
-    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (!(len > 0)) continue;  // camera at the centroid: no direction, nothing occluded
-    double sv[3], sh[3], inv_sh[3];
-    for (int k = 0; k < 3; ++k) sv[k] = job.radius * d[k] / len;
-    for (int k = 0; k < 3; ++k) {
-      sh[k] = st.R[k][0] * sv[0] + st.R[k][1] * sv[1] + st.R[k][2] * sv[2];
-      inv_sh[k] = std::fabs(sh[k]) > 1e-15 ? 1.0 / sh[k] : 0.0;
-    }
-    const uint32_t bit = 1u << c;
-    for (uint32_t i : ws.neighbours) {
-      if (!(cloud.mask()[i] & bit)) continue;
-      const double px = cloud.x()[i], py = cloud.y()[i], pz = cloud.z()[i];
-      double ph[3];
-      st.to_hand(px, py, pz, ph[0], ph[1], ph[2]);
-      double t0 = 0, t1 = 1;
-      bool miss = false;
-      for (int k = 0; k < 3 && !miss; ++k) {
-        if (inv_sh[k] == 0.0) {
-          miss = ph[k] <= elo[k] || ph[k] >= ehi[k];
-        } else {
-          double ta = (elo[k] - ph[k]) * inv_sh[k], tb = (ehi[k] - ph[k]) * inv_sh[k];
-          if (ta > tb) std::swap(ta, tb);
-          t0 = std::max(t0, ta);
-          t1 = std::min(t1, tb);
-          miss = t0 > t1;
-        }
-      }
-      if (miss) continue;
-      const int kb = std::max(0, static_cast<int>(std::floor(t0 * (K - 1))));
-      const int ke = std::min(K - 1, static_cast<int>(std::ceil(t1 * (K - 1))));
-      for (int k = kb; k <= ke; ++k) {
-        const double u = ws.steps[k];
-        const int ix = static_cast<int>((px + u * sv[0]) * inv_h) - lat_lo[0];
-        const int iy = static_cast<int>((py + u * sv[1]) * inv_h) - lat_lo[1];
-        const int iz = static_cast<int>((pz + u * sv[2]) * inv_h) - lat_lo[2];
-        if (static_cast<unsigned>(ix) >= static_cast<unsigned>(dims[0]) ||
-            static_cast<unsigned>(iy) >= static_cast<unsigned>(dims[1]) ||
-            static_cast<unsigned>(iz) >= static_cast<unsigned>(dims[2]))
-          continue;
-        bits[(static_cast<size_t>(iz) * dims[1] + iy) * wpr + (ix >> 6)] |= uint64_t(1)
-                                                                            << (ix & 63);
-      }
-    }
-  }
-  // Intersect the cameras' sets into the first slot.
-  for (int a = 1; a < active; ++a)
-    for (size_t i = 0; i < words; ++i) ws.bits[i] &= ws.bits[words * a + i];
-
-  size_t added = 0;
-  for (int iz = 0; iz < dims[2]; ++iz)
-    for (int iy = 0; iy < dims[1]; ++iy)
-      for (int wx = 0; wx < wpr; ++wx) {
-        uint64_t word = ws.bits[(static_cast<size_t>(iz) * dims[1] + iy) * wpr + wx];
-        while (word) {
-          const int ix = wx * 64 + __builtin_ctzll(word);
-          word &= word - 1;
-          const double cx = (lat_lo[0] + ix) * h, cy = (lat_lo[1] + iy) * h,
-                       cz = (lat_lo[2] + iz) * h;
-          double hx, hy, hz;
-          st.to_hand(cx, cy, cz, hx, hy, hz);
-          if (!st.in_cuboid(hx, hy, hz)) continue;
-          add_occlusion_point(st, ws, hx, hy, hz);
-          ++added;
-        }
-      }
-  return added;
 }
 
 // Fills the padded planes from the touched cells, dilates into the output,
@@ -427,16 +211,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
       image_ops::dilate3x3(hp, S, hch);
       image_ops::minmax_to_255(&hch, 1, pixels);
     }
-    if (L.shadow) {
-      float top = 0;
-      for (int cell : pr.stouched)
-        top = std::max(top, static_cast<float>(pr.ssum[cell] / pr.scount[cell]));
-      for (int cell : pr.stouched)
-        sp[pad(cell)] = top - static_cast<float>(pr.ssum[cell] / pr.scount[cell]);
-      float* sch = channel(L.shadow_ch[p]);
-      image_ops::dilate3x3(sp, S, sch);
-      image_ops::minmax_to_255(&sch, 1, pixels);
-    }
+    if (L.shadow) finish_occlusion(job, st, ws, p, sp, channel(L.shadow_ch[p]), false);
   }
   for (int cell : pr.touched) {
     const int q = pad(cell);
@@ -446,12 +221,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
     pr.hsum[cell] = 0.0;
   }
   pr.touched.clear();
-  for (int cell : pr.stouched) {
-    sp[pad(cell)] = 0.f;
-    pr.ssum[cell] = 0.0;
-    pr.scount[cell] = 0;
-  }
-  pr.stouched.clear();
+  if (zero && L.shadow) finish_occlusion(job, st, ws, p, sp, nullptr, true);
 }
 
 template <int NP, bool HEIGHT, bool SHADOW>
@@ -543,7 +313,8 @@ GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
           occlusion_.voxel_size,
           occlusion_.steps > 0 ? occlusion_.steps
                                : std::max(1, static_cast<int>(std::floor(neighbourhood_radius() /
-                                                                         occlusion_.voxel_size)))};
+                                                                         occlusion_.voxel_size))),
+          occlusion_.realizations};
   const int threads = pool.size();
   std::vector<Workspace> ws(threads);
   std::vector<size_t> points(threads, 0), occluded(threads, 0);
@@ -554,8 +325,10 @@ GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
   pool.parallel_for(N, [&](int n, int t) {
     Workspace& w = ws[t];
     if (!ready[t]) {
-      for (int p = 0; p < layout.projections; ++p) w.proj[p].init(S * S);
+      const int realizations = layout.shadow ? job.realizations : 0;
+      for (int p = 0; p < layout.projections; ++p) w.proj[p].init(S * S, realizations);
       w.planes.assign(static_cast<size_t>(S + 2) * (S + 2) * 5, 0.f);
+      w.images.assign(static_cast<size_t>(S) * S * realizations, 0.f);
       ready[t] = 1;
     }
     bool empty = false;

@@ -42,11 +42,14 @@ struct GraspEncodeStats {
 };
 
 // The occlusion channels (15ch). GPD draws random points along a ray away from
-// the camera behind every neighbourhood point; Dome takes the same 3 mm voxels
-// at evenly spaced steps instead (deterministic), see docs/encoders.md.
+// the camera behind every neighbourhood point and jitters them randomly; Dome
+// takes the same 3 mm voxels at evenly spaced steps and outputs the per-pixel
+// median of `realizations` images with hash-determined jitter: deterministic,
+// see occlusion.cpp and docs/encoders.md.
 struct OcclusionParams {
   double voxel_size = 0.003;  // GPD's 3 mm voxels
-  int steps = 0;              // 0: floor(shadow_length / voxel_size), GPD's count
+  int steps = 0;              // 0: floor(shadow_length / voxel_size), GPD's count (33)
+  int realizations = 3;       // odd, 1..15
 };
 
 class GraspImageEncoder {

@@ -1,0 +1,137 @@
+// Internals shared by the grasp-image encoder's files (grasp_image.cpp,
+// occlusion.cpp). Not part of the public API.
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "dome/encoders/cloud.hpp"
+#include "dome/encoders/geometry.hpp"
+#include "dome/encoders/grasp_image.hpp"
+
+namespace dome::grasp_detail {
+
+// Where each projection's images go in the output item (-1: not produced).
+struct Layout {
+  int channels, projections;
+  bool height, shadow;
+  int normal_ch[3], height_ch[3], shadow_ch[3];
+};
+
+Layout layout_of(GraspImageKind kind);
+
+struct Job {
+  const EncoderCloud* cloud;
+  const Layout* layout;
+  const ImageGeometry* image;
+  const HandGeometry* hand;
+  double radius;  // GPD's neighbourhood radius = shadow length
+  double voxel;   // occlusion voxel size
+  int steps;      // occlusion steps per ray
+  int realizations;
+};
+
+// One candidate's constants.
+struct Setup {
+  double R[3][3];  // world -> hand: rows approach, binormal, axis
+  double s[3];     // sample
+  float sf[3];
+  float radius2;
+  double x0, x1, y0, y1, z0, z1;  // strict image cuboid, hand frame
+  double k0, k1, k2;              // cells per metre along x, y, z
+  double iu0, iu1, iu2;           // 1 / cuboid size along x, y, z
+  double sx, sy, sz, cell;        // cuboid sizes, 1 / S
+  double cb, ct, cc, chalf, chh;  // closing region
+  int size;
+
+  void to_hand(double px, double py, double pz, double& hx, double& hy, double& hz) const {
+    const double dx = px - s[0], dy = py - s[1], dz = pz - s[2];
+    hx = R[0][0] * dx + R[0][1] * dy + R[0][2] * dz;
+    hy = R[1][0] * dx + R[1][1] * dy + R[1][2] * dz;
+    hz = R[2][0] * dx + R[2][1] * dy + R[2][2] * dz;
+  }
+  bool in_cuboid(double hx, double hy, double hz) const {
+    return hx > x0 && hx < x1 && hy > y0 && hy < y1 && hz > z0 && hz < z1;
+  }
+  bool in_closing(double hx, double hy, double hz) const {
+    return hx > cb && hx < ct && std::fabs(hy - cc) < chalf && std::fabs(hz) < chh;
+  }
+  // World AABB of a hand-frame box.
+  void world_box(const double lo[3], const double hi[3], Eigen::Vector3d& wlo,
+                 Eigen::Vector3d& whi) const {
+    for (int j = 0; j < 3; ++j) {
+      double c = s[j], h = 0;
+      for (int k = 0; k < 3; ++k) {
+        c += R[k][j] * 0.5 * (lo[k] + hi[k]);
+        h += std::fabs(R[k][j]) * 0.5 * (hi[k] - lo[k]);
+      }
+      wlo[j] = c - h;
+      whi[j] = c + h;
+    }
+  }
+};
+
+Setup make_setup(const Job& job, const HandFrame& f);
+
+// GPD's cell: floor(((h - lo) / size) / (1 / S)), clamped to S - 1. A
+// multiplication gives the same integer except within rounding of a cell
+// border, where the exact divisions decide (GPD's candidates put the sample
+// itself exactly on a border: h = 0 and bottom a multiple of 5 mm).
+inline int cell_of(double e, double size, double k, double cell, int S) {
+  const double f = e * k;
+  int c = static_cast<int>(f);
+  const double r = f - c;
+  if (r < 1e-7 || r > 1 - 1e-7) c = static_cast<int>(std::floor((e / size) / cell));
+  return std::min(c, S - 1);
+}
+
+constexpr int kMaxRealizations = 15;
+
+// Per-cell accumulators of one projection; only touched cells are reset.
+struct Projection {
+  std::vector<float> best;      // farthest squared distance so far, -1 = none
+  std::vector<uint32_t> win;    // its point index
+  std::vector<double> hsum;     // sum of weight * value
+  std::vector<uint32_t> count;  // sum of weights; 0 = untouched
+  std::vector<int> touched;
+  // Occlusion points, one set per jitter realization.
+  std::vector<double> ssum[kMaxRealizations];
+  std::vector<uint32_t> scount[kMaxRealizations];
+  std::vector<int> stouched[kMaxRealizations];
+
+  void init(int cells, int realizations) {
+    best.assign(cells, -1.f);
+    win.assign(cells, 0);
+    hsum.assign(cells, 0.0);
+    count.assign(cells, 0);
+    touched.reserve(cells);
+    for (int r = 0; r < realizations; ++r) {
+      ssum[r].assign(cells, 0.0);
+      scount[r].assign(cells, 0);
+      stouched[r].reserve(cells);
+    }
+  }
+};
+
+struct Workspace {
+  Projection proj[3];
+  std::vector<float> planes;  // 5 padded (S+2)^2 planes
+  std::vector<float> images;  // realizations x S^2 occlusion images
+  std::vector<uint32_t> neighbours;
+  std::vector<uint64_t> bits;
+  std::vector<double> steps;  // U_k
+};
+
+// Marks the occluded voxels that can reach the cuboid and accumulates their
+// jittered low corners (all realizations). Returns the voxels in the cuboid.
+size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]);
+
+// Projection p's occlusion channel into `out` (S*S floats, 0..255); resets
+// the occlusion accumulators. `plane` is a zeroed padded plane (left zeroed).
+void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, float* plane,
+                      float* out, bool zero);
+
+}  // namespace dome::grasp_detail
