@@ -57,6 +57,7 @@ target_link_libraries(dome
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${OpenCV_LIBS} ${PCL_LIBRARIES}
   PRIVATE Threads::Threads ZLIB::ZLIB)
 include(cmake/optional_deps.cmake OPTIONAL)
+include(cmake/embree.cmake)
 
 add_subdirectory(tools)
 if(DOME_BUILD_TESTS)

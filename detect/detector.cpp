@@ -1,0 +1,299 @@
+#include "dome/detect/detector.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <mutex>
+#include <random>
+
+#include "dome/detect/antipodal.hpp"
+#include "dome/detect/gpd_candidates.hpp"
+#include "dome/detect/preprocess.hpp"
+#include "dome/detect/quarter_dome.hpp"
+#include "dome/detect/selection.hpp"
+#include "dome/engine/error.hpp"
+#include "dome/engine/network.hpp"
+#include "dome/engine/thread_pool.hpp"
+#include "dome/models/models.hpp"
+#include "dome/weights/weight_file.hpp"
+
+namespace dome::detect {
+
+namespace {
+
+// Networks are not reentrant: each detect() call borrows its own copy.
+// Copies share the packed weights, so a copy costs only its workspace.
+class NetworkPool {
+ public:
+  NetworkPool(const WeightFile& w, int threads)
+      : proto_(w.model, w.tensors, NetworkOptions{threads}) {}
+  std::unique_ptr<Network> acquire() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return std::make_unique<Network>(proto_);
+    auto n = std::move(free_.back());
+    free_.pop_back();
+    return n;
+  }
+  void release(std::unique_ptr<Network> n) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(std::move(n));
+  }
+  const Network& prototype() const { return proto_; }
+
+ private:
+  Network proto_;
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<Network>> free_;
+};
+
+struct LoadedNet {
+  std::string path, name;
+  bool trained = false;
+  nlohmann::json metadata;
+  std::unique_ptr<NetworkPool> pool;
+};
+
+std::unique_ptr<LoadedNet> load_net(const std::string& path, int threads) {
+  if (path.empty()) return nullptr;
+  WeightFile w = WeightFile::read(path);
+  auto n = std::make_unique<LoadedNet>();
+  n->path = path;
+  n->trained = w.trained();
+  n->metadata = w.metadata;
+  n->name = path + (n->trained ? "" : " (untrained)");
+  n->pool = std::make_unique<NetworkPool>(w, threads);
+  return n;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+}  // namespace
+
+struct Detector::Impl {
+  DetectorConfig config;
+  std::unique_ptr<LoadedNet> classifier, proposal;
+
+  Detection run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
+                    const ProgressFn& progress) const;
+  Detection run_qd(const ProcessedCloud& cloud, ThreadPool& pool, const ProgressFn& progress) const;
+  void classify(std::vector<Grasp>& grasps, const ProcessedCloud& cloud, Timings& t,
+                const ProgressFn& progress) const;
+  std::string classifier_name() const { return classifier ? classifier->name : "antipodal"; }
+};
+
+Detector::Detector(DetectorConfig config) : impl_(std::make_unique<Impl>()) {
+  config.validate();
+  impl_->config = std::move(config);
+  const DetectorConfig& c = impl_->config;
+  const int net_threads = c.num_threads <= 0 ? ThreadPool::hardware_threads() : c.num_threads;
+  impl_->classifier = load_net(c.classifier_weights, net_threads);
+  impl_->proposal = load_net(c.proposal_weights, net_threads);
+  if (impl_->classifier) {
+    const ModelDesc& m = impl_->classifier->pool->prototype().model();
+    const Shape in = m.input;
+    if (models::is_proposal_model(m) || in.size() != 3 || in[1] != models::kImageSize)
+      throw Error("classifier weights '" + c.classifier_weights + "': model '" + m.name +
+                  "' is not a grasp classifier (lenet-15/12/3/4)");
+    const int ch = in[0];
+    if (c.pipeline == Pipeline::QuarterDome && ch != 4)
+      throw Error(
+          "classifier weights '" + c.classifier_weights + "': the quarter-dome pipeline needs a " +
+          "4-channel classifier (lenet-4), the file has " + std::to_string(ch) + " channels");
+    if (c.pipeline == Pipeline::Gpd && ch == 4)
+      throw Error(
+          "classifier weights '" + c.classifier_weights +
+          "': the gpd pipeline needs a 15-, 12- or 3-channel classifier, the file is lenet-4");
+  }
+  if (impl_->proposal) {
+    if (c.pipeline != Pipeline::QuarterDome)
+      throw Error("proposal weights are only used by the quarter-dome pipeline (--pipeline qd)");
+    if (!models::is_proposal_model(impl_->proposal->pool->prototype().model()))
+      throw Error("proposal weights '" + c.proposal_weights + "': not a psn-196 model");
+  }
+}
+
+Detector::~Detector() = default;
+Detector::Detector(Detector&&) noexcept = default;
+
+const DetectorConfig& Detector::config() const { return impl_->config; }
+std::string Detector::classifier_name() const { return impl_->classifier_name(); }
+std::string Detector::proposal_name() const {
+  return impl_->proposal ? impl_->proposal->name : "antipodal";
+}
+
+Detection Detector::detect(const InputCloud& input, const ProgressFn& progress) const {
+  const auto start = std::chrono::steady_clock::now();
+  Timings pre;
+  ProcessedCloud cloud = preprocess(input, impl_->config, pre, progress);
+  Detection d = detect(cloud, progress);
+  // Preprocessing stages first, in the order they ran.
+  Timings all = pre;
+  for (const auto& [name, s] : d.timings.stages) all.add(name, s);
+  all.total = seconds_since(start);
+  d.timings = all;
+  d.metadata["cloud"] = {{"source", input.source},
+                         {"points_loaded", input.cloud.size()},
+                         {"points_preprocessed", cloud.size()},
+                         {"organized", input.cloud.height > 1},
+                         {"file_normals", input.has_normals}};
+  return d;
+}
+
+Detection Detector::detect(const ProcessedCloud& cloud, const ProgressFn& progress) const {
+  const auto start = std::chrono::steady_clock::now();
+  if (cloud.size() == 0) throw Error("detect: the cloud has no points");
+  if (!cloud.index)
+    throw Error("detect: the processed cloud has no search index (call build_index)");
+  const DetectorConfig& c = impl_->config;
+  ThreadPool pool(c.num_threads);
+  Detection d = c.pipeline == Pipeline::Gpd ? impl_->run_gpd(cloud, pool, progress)
+                                            : impl_->run_qd(cloud, pool, progress);
+  d.timings.total = seconds_since(start);
+  const bool trained = impl_->classifier ? impl_->classifier->trained : false;
+  d.metadata["pipeline"] = pipeline_name(c.pipeline);
+  d.metadata["classifier"] = impl_->classifier_name();
+  d.metadata["classifier_trained"] =
+      impl_->classifier ? nlohmann::json(trained) : nlohmann::json(nullptr);
+  if (c.pipeline == Pipeline::QuarterDome) {
+    d.metadata["proposal"] = proposal_name();
+    d.metadata["proposal_trained"] =
+        impl_->proposal ? nlohmann::json(impl_->proposal->trained) : nlohmann::json(nullptr);
+  }
+  std::string note;
+  if (impl_->classifier && !trained)
+    note += "classifier weights are UNTRAINED: scores mean nothing. ";
+  if (impl_->proposal && !impl_->proposal->trained) note += "proposal weights are UNTRAINED. ";
+  if (!impl_->classifier)
+    note +=
+        "scored by the antipodal test (non-learned): score = mean over the two finger sides of "
+        "min(1, viable contacts / min_viable); raw_score = viable contacts on the weaker side. ";
+  d.metadata["notes"] = note;
+  d.metadata["seed"] = c.seed;
+  d.metadata["threads"] = pool.size();
+  return d;
+}
+
+void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& /*cloud*/,
+                              Timings& t, const ProgressFn& progress) const {
+  const std::string name = classifier_name();
+  if (!classifier) {
+    StageTimer st(t, "classify", progress);
+    for (auto& g : grasps) {
+      const AntipodalResult a{g.left_viable, g.right_viable, 0, 0};
+      g.raw_score = std::min(g.left_viable, g.right_viable);
+      g.score = a.score(config.min_viable);
+      g.weights = name;
+    }
+    return;
+  }
+  throw Error(
+      "classifying with a weight file needs the grasp-image encoders (encoders/), not yet built");
+}
+
+Detection Detector::Impl::run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
+                                  const ProgressFn& progress) const {
+  Detection d;
+  std::vector<int> samples;
+  {
+    StageTimer t(d.timings, "sample", progress);
+    samples = draw_samples(cloud.size(), config.num_samples, config.seed);
+  }
+  std::vector<Grasp> cands;
+  CandidateStats stats;
+  {
+    StageTimer t(d.timings, "candidates", progress);
+    cands = gpd_candidates(cloud, samples, config, pool, &stats);
+  }
+  {
+    // GPD filters by aperture and workspace before making images.
+    StageTimer t(d.timings, "filter", progress);
+    std::vector<Grasp> kept;
+    for (auto& g : cands)
+      if (aperture_ok(g, config) && workspace_ok(g, config)) kept.push_back(std::move(g));
+    cands = std::move(kept);
+  }
+  const size_t classified = cands.size();
+  classify(cands, cloud, d.timings, progress);
+  {
+    StageTimer t(d.timings, "select", progress);
+    d.grasps = select_grasps(std::move(cands), config);
+  }
+  d.metadata["samples"] = samples.size();
+  d.metadata["orientations_tested"] = stats.orientations;
+  d.metadata["candidates"] = stats.candidates;
+  d.metadata["candidates_after_filter"] = classified;
+  return d;
+}
+
+Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
+                                 const ProgressFn& progress) const {
+  Detection d;
+  std::vector<int> samples;
+  {
+    StageTimer t(d.timings, "sample", progress);
+    samples = draw_samples(cloud.size(), config.qd_samples, config.seed);
+  }
+  const std::vector<Eigen::Matrix3d> orientations = dome_orientations(config.camera_rotation);
+  const int n_or = static_cast<int>(orientations.size());
+  std::vector<float> scores(samples.size() * orientations.size(), 0.f);
+  if (proposal) {
+    throw Error("proposal weights need the height-map encoders (encoders/), not yet built");
+  } else {
+    StageTimer t(d.timings, "proposal", progress);
+    pool.parallel_for(static_cast<int>(samples.size()), [&](int i, int) {
+      const auto s = antipodal_orientation_scores(cloud, samples[static_cast<size_t>(i)],
+                                                  orientations, config);
+      std::copy(s.begin(), s.end(), scores.begin() + static_cast<long>(i) * n_or);
+    });
+  }
+  // Top k per point, then a seeded subsample of all kept (sample, orientation) pairs.
+  std::vector<std::pair<int, int>> kept;
+  {
+    StageTimer t(d.timings, "top_k", progress);
+    for (size_t i = 0; i < samples.size(); ++i)
+      for (int o : top_k(scores.data() + i * orientations.size(), n_or, config.qd_top_k))
+        if (scores[i * orientations.size() + static_cast<size_t>(o)] > 0 || proposal)
+          kept.emplace_back(static_cast<int>(i), o);
+    if (kept.size() > static_cast<size_t>(config.qd_subsample)) {
+      std::mt19937_64 rng(config.seed ^ 0x5155415254455244ull);
+      for (size_t i = 0; i < static_cast<size_t>(config.qd_subsample); ++i)
+        std::swap(kept[i], kept[i + static_cast<size_t>(rng() % (kept.size() - i))]);
+      kept.resize(static_cast<size_t>(config.qd_subsample));
+      std::sort(kept.begin(), kept.end());
+    }
+  }
+  std::vector<Grasp> cands;
+  {
+    StageTimer t(d.timings, "push", progress);
+    std::vector<Grasp> slots(kept.size());
+    std::vector<char> ok(kept.size(), 0);
+    const double reach = hand_reach(config.hand);
+    pool.parallel_for(static_cast<int>(kept.size()), [&](int k, int) {
+      thread_local std::vector<int> nbh;
+      thread_local std::vector<float> d2;
+      const auto [si, o] = kept[static_cast<size_t>(k)];
+      const int s = samples[static_cast<size_t>(si)];
+      cloud.radius_search(cloud.points[static_cast<size_t>(s)], reach, nbh, d2);
+      Grasp& g = slots[static_cast<size_t>(k)];
+      ok[static_cast<size_t>(k)] =
+          pushed_grasp(cloud, s, nbh, orientations[static_cast<size_t>(o)], config, g);
+      g.orientation_index = o;
+    });
+    for (size_t k = 0; k < kept.size(); ++k)
+      if (ok[k] && aperture_ok(slots[k], config) && workspace_ok(slots[k], config))
+        cands.push_back(std::move(slots[k]));
+  }
+  const size_t classified = cands.size();
+  classify(cands, cloud, d.timings, progress);
+  {
+    StageTimer t(d.timings, "select", progress);
+    d.grasps = select_grasps(std::move(cands), config);
+  }
+  d.metadata["samples"] = samples.size();
+  d.metadata["proposals_kept"] = kept.size();
+  d.metadata["candidates_after_filter"] = classified;
+  return d;
+}
+
+}  // namespace dome::detect
