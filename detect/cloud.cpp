@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <fstream>
 
+#include "dome/detect/cloud_header.hpp"
 #include "dome/engine/error.hpp"
 
 namespace dome::detect {
@@ -35,9 +36,11 @@ InputCloud load_cloud(const std::string& path) {
   int rc = -1;
   // PCL prints its own parse errors to stderr; we add the file name to ours.
   if (ends_with(path, ".pcd")) {
+    check_pcd_header(path);
     pcl::PCDReader reader;
     rc = reader.read(path, blob);
   } else if (ends_with(path, ".ply")) {
+    check_ply_header(path);
     pcl::PLYReader reader;
     rc = reader.read(path, blob);
   } else {
@@ -51,7 +54,18 @@ InputCloud load_cloud(const std::string& path) {
   in.has_normals =
       has_field(blob, "normal_x") && has_field(blob, "normal_y") && has_field(blob, "normal_z");
   if (in.has_normals) {
+    // PCL warns about every PointNormal field the file lacks; curvature is
+    // the usual one: alias it to normal_x and clear it afterwards.
+    if (!has_field(blob, "curvature"))
+      for (const auto& f : blob.fields)
+        if (f.name == "normal_x") {
+          pcl::PCLPointField c = f;
+          c.name = "curvature";
+          blob.fields.push_back(c);
+          break;
+        }
     pcl::fromPCLPointCloud2(blob, in.cloud);
+    for (auto& p : in.cloud.points) p.curvature = 0.f;
   } else {
     // Through PointXYZ: converting straight to PointNormal makes PCL print a
     // warning for every missing normal field.
@@ -73,7 +87,9 @@ InputCloud load_cloud(const std::string& path) {
 
 struct ProcessedCloud::Index {
   pcl::PointCloud<pcl::PointXYZ>::Ptr xyz{new pcl::PointCloud<pcl::PointXYZ>};
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
+  // Unsorted results: callers that need an order sort themselves, and
+  // FLANN's unsorted order is still deterministic for a given tree.
+  pcl::KdTreeFLANN<pcl::PointXYZ> tree{false};
 };
 
 void ProcessedCloud::build_index() {

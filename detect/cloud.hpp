@@ -33,7 +33,8 @@ struct ProcessedCloud {
   std::vector<Eigen::Vector3f> normals;
   std::vector<Eigen::Vector3d> cameras;
   size_t size() const { return points.size(); }
-  // Indices of points within `radius` of `p`, sorted by increasing distance.
+  // Indices of points within `radius` of `p` (in no particular but a
+  // deterministic order).
   void radius_search(const Eigen::Vector3f& p, double radius, std::vector<int>& indices,
                      std::vector<float>& sq_distances) const;
   void build_index();  // after points change

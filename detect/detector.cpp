@@ -253,7 +253,7 @@ Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
     StageTimer t(d.timings, "top_k", progress);
     for (size_t i = 0; i < samples.size(); ++i)
       for (int o : top_k(scores.data() + i * orientations.size(), n_or, config.qd_top_k))
-        if (scores[i * orientations.size() + static_cast<size_t>(o)] > 0 || proposal)
+        if (scores[i * orientations.size() + static_cast<size_t>(o)] >= 0 || proposal)
           kept.emplace_back(static_cast<int>(i), o);
     if (kept.size() > static_cast<size_t>(config.qd_subsample)) {
       std::mt19937_64 rng(config.seed ^ 0x5155415254455244ull);

@@ -89,7 +89,7 @@ namespace {
 void search_sample(const ProcessedCloud& cloud, int sample_index, const DetectorConfig& cfg,
                    const std::vector<double>& angles, const std::vector<double>& placements,
                    std::vector<Grasp>& out, int& orientations) {
-  thread_local std::vector<int> nbh, inside;
+  thread_local std::vector<int> nbh, inside, slab;
   thread_local std::vector<float> d2;
   thread_local std::vector<char> free;
   thread_local HandPoints pts;
@@ -102,11 +102,24 @@ void search_sample(const ProcessedCloud& cloud, int sample_index, const Detector
   const double aperture = hand.hand_outer_diameter - 2 * hand.finger_width;
   const AntipodalParams ap = AntipodalParams::from(cfg);
   for (size_t ai = 0; ai < cfg.hand_axes.size(); ++ai) {
+    // Rotations about the curvature axis share the hand axis: crop the
+    // neighbourhood to the hand's height slab once (with a margin; build()
+    // applies the exact test per orientation).
+    const std::vector<int>* source = &nbh;
+    if (cfg.hand_axes[ai] == 2) {
+      const Eigen::Vector3f c = frame.curvature_axis().cast<float>();
+      const float limit = static_cast<float>(hand.hand_height) + 1e-5f;
+      slab.clear();
+      for (int i : nbh)
+        if (std::fabs(c.dot(cloud.points[static_cast<size_t>(i)] - sample)) < limit)
+          slab.push_back(i);
+      source = &slab;
+    }
     for (size_t k = 0; k < angles.size(); ++k) {
       ++orientations;
       const Eigen::Matrix3d R = hand_orientation(frame, cfg.hand_axes[ai], angles[k]);
       const Eigen::Matrix3f Rf = R.cast<float>();
-      pts.build(cloud, nbh, sample, Rf, hand.hand_height);
+      pts.build(cloud, *source, sample, Rf, hand.hand_height);
       double bite = hand.init_bite;
       evaluate_fingers(pts, hand, placements, bite, free);
       std::vector<int> free_idx;
@@ -115,15 +128,9 @@ void search_sample(const ProcessedCloud& cloud, int sample_index, const Detector
       if (free_idx.empty()) continue;
       // The most centred free placement (for an even count, the lower middle).
       const int placement = free_idx[(free_idx.size() - 1) / 2];
-      if (cfg.deepen_hand) {
-        // Steps accumulate in double like GPD's, so the last step lands where GPD's does.
-        for (double depth = hand.init_bite + cfg.deepen_step; depth <= hand.hand_depth;
-             depth += cfg.deepen_step) {
-          evaluate_fingers(pts, hand, placements, depth, free, placement);
-          if (!free[static_cast<size_t>(placement)]) break;
-          bite = depth;
-        }
-      }
+      if (cfg.deepen_hand)
+        bite = deepest_bite(pts, hand, placements[static_cast<size_t>(placement)], bite,
+                            cfg.deepen_step);
       const double center = placements[static_cast<size_t>(placement)] - aperture / 2;
       const double bottom = bite - hand.hand_depth, top = bite;
       const double width = closing_region(pts, hand, bottom, top, center, inside);

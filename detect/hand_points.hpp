@@ -41,6 +41,14 @@ void evaluate_fingers(const HandPoints& pts, const HandGeometry& hand,
                       const std::vector<double>& placements, double bite, std::vector<char>& free,
                       int only = -1);
 
+// GPD's "deepen hand" for the placement with closing-region right edge
+// `right`: the bite raised from `bite` in steps of `step` (accumulated in
+// double as GPD does, so the last step lands where GPD's does) while the
+// fingers and the base stay free, up to hand_depth. Computed from the
+// nearest blocking points instead of re-testing every step.
+double deepest_bite(const HandPoints& pts, const HandGeometry& hand, double right, double bite,
+                    double step);
+
 // How far the hand can be pushed along +x before any part touches a point,
 // computed directly: the fingertips may not pass the nearest point in a
 // finger's span, the base may not pass the nearest point across the hand's

@@ -58,7 +58,7 @@ std::vector<float> antipodal_orientation_scores(const ProcessedCloud& cloud, int
   thread_local std::vector<float> d2;
   cloud.radius_search(cloud.points[static_cast<size_t>(sample_index)], hand_reach(cfg.hand), nbh,
                       d2);
-  std::vector<float> scores(orientations.size(), 0.f);
+  std::vector<float> scores(orientations.size(), -1.f);
   Grasp g;
   for (size_t i = 0; i < orientations.size(); ++i)
     if (pushed_grasp(cloud, sample_index, nbh, orientations[i], cfg, g))

@@ -29,7 +29,8 @@ bool pushed_grasp(const ProcessedCloud& cloud, int sample_index, const std::vect
                   const Eigen::Matrix3d& R, const DetectorConfig& cfg, Grasp& out);
 
 // Labels (or, with no trained proposal net, scores) every orientation at a
-// sample: score = the antipodal score of the pushed grasp, 0 where invalid.
+// sample: score = the antipodal score of the pushed grasp (0..1), -1 where
+// no grasp exists (fingers blocked or nothing between them).
 // Also the labeller of training data for the proposal net (issue 6).
 std::vector<float> antipodal_orientation_scores(const ProcessedCloud& cloud, int sample_index,
                                                 const std::vector<Eigen::Matrix3d>& orientations,

@@ -78,8 +78,8 @@ cv::Mat render_detection(const ProcessedCloud& cloud, const std::vector<Grasp>& 
   double dmin = 1e9, dmax = -1e9;
   for (const auto& q : px) dmin = std::min(dmin, q.depth), dmax = std::max(dmax, q.depth);
   const int radius = std::max(
-      1, static_cast<int>(
-             std::lround(2.0 * std::sqrt(640.0 * 480.0 / std::max<size_t>(1, px.size())) / 3)));
+      1, static_cast<int>(std::lround(std::sqrt(static_cast<double>(cam.width) * cam.height /
+                                                std::max<size_t>(1, px.size())))));
   for (const auto& q : px) {
     // Lambert shading from the camera plus a blue-to-warm depth tint.
     const double shade = 0.35 + 0.65 * std::fabs(cloud.normals[q.i].cast<double>().dot(view));
@@ -91,8 +91,11 @@ cv::Mat render_detection(const ProcessedCloud& cloud, const std::vector<Grasp>& 
   }
   const int n = std::min<int>(max_grasps, static_cast<int>(grasps.size()));
   const double fw = hand.finger_width, half_in = (hand.hand_outer_diameter - 2 * fw) / 2;
+  // Grasps far below the best one would only clutter the picture.
+  const double floor_score = grasps.empty() ? 0 : 0.5 * grasps[0].score;
   for (int k = n - 1; k >= 0; --k) {
     const Grasp& g = grasps[static_cast<size_t>(k)];
+    if (k > 0 && g.score < floor_score) continue;
     const cv::Scalar colour = k == 0 ? cv::Scalar(80, 255, 80) : score_colour(g.score) * 0.8;
     const int thick = k == 0 ? 3 : 1;
     auto P = [&](double x, double y) -> Eigen::Vector3d {

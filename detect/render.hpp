@@ -26,7 +26,8 @@ struct RenderCamera {
 RenderCamera fit_camera(const std::vector<Eigen::Vector3f>& points, const Eigen::Vector3d& position,
                         const Eigen::Matrix3d& rotation, int width = 640, int height = 480);
 
-// max_grasps: draw at most this many (the best ones).
+// max_grasps: draw at most this many (the best ones; those scoring below
+// half the best are left out).
 cv::Mat render_detection(const ProcessedCloud& cloud, const std::vector<Grasp>& grasps,
                          const HandGeometry& hand, const RenderCamera& camera, int max_grasps = 20);
 

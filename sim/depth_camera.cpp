@@ -72,6 +72,8 @@ RayCaster::RayCaster(const TriangleMesh& mesh) : impl_(new Impl), mesh_(mesh) {
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device) throw Error("ray caster: Embree device creation failed");
   impl_->scene = rtcNewScene(impl_->device);
+  // Watertight traversal: rays must not slip between adjacent triangles.
+  rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float),
@@ -160,7 +162,9 @@ DepthView RayCaster::render(const DepthCamera& camera, int threads) const {
       const double t = cast(eye, dir, &tri);
       if (tri < 0) continue;
       Eigen::Vector3d n = mesh_.face_normal(static_cast<size_t>(tri)).cast<double>();
-      if (n.dot(dir) > 0) n = -n;  // the side the ray came from
+      // A hit on a triangle's back means the ray entered a closed mesh
+      // through a crack or saw an open mesh from behind: no sensor return.
+      if (n.dot(dir) > 0) continue;
       if (-n.dot(dir) < cos_max_incidence) continue;
       double z = t * dir.dot(rot.col(2));  // depth along the optical axis
       if (z < noise.min_range || z > noise.max_range) continue;

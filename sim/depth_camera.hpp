@@ -53,7 +53,7 @@ struct DepthCamera {
 
 // One rendered view. cloud is organized (width x height), in world
 // coordinates; pixels without a hit are NaN. Normals are the hit triangles'
-// outward normals (unit, facing the camera side the ray came from).
+// outward normals (unit, facing the camera); back-face hits give no return.
 struct DepthView {
   pcl::PointCloud<pcl::PointNormal> cloud;
   std::vector<int> triangle;  // per pixel: hit triangle index or -1
