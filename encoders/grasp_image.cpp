@@ -10,6 +10,8 @@
 // Then GPD's dilation and min-max scaling (image_ops). docs/encoders.md.
 #include "dome/encoders/grasp_image.hpp"
 
+#include <emmintrin.h>  // SSE2: baseline x86-64
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -145,22 +147,8 @@ Setup make_setup(const Job& job, const HandFrame& f) {
 namespace {
 
 template <int NP, bool HEIGHT>
-inline void add_point(const Setup& st, Workspace& ws, double hx, double hy, double hz, float d2,
-                      uint32_t index, uint32_t w, const uint32_t* input_index) {
-  const int S = st.size;
-  const double e0 = hx - st.x0, e1 = hy - st.y0, e2 = hz - st.z0;
-  const int c0 = cell_of(e0, st.sx, st.k0, st.cell, S);
-  const int c1 = cell_of(e1, st.sy, st.k1, st.cell, S);
-  int c2 = 0;
-  if (NP == 3) c2 = cell_of(e2, st.sz, st.k2, st.cell, S);
-  int cell[3] = {(S - 1 - c0) * S + c1, 0, 0};
-  double value[3] = {e2 * st.iu2, 0, 0};
-  if (NP == 3) {
-    cell[1] = (S - 1 - c2) * S + c1;
-    cell[2] = (S - 1 - c2) * S + c0;
-    value[1] = e0 * st.iu0;
-    value[2] = e1 * st.iu1;
-  }
+inline void update_cells(Workspace& ws, const int cell[3], const double value[3], float d2,
+                         uint32_t index, uint32_t w, const uint32_t* input_index) {
   for (int p = 0; p < NP; ++p) {
     Projection& pr = ws.proj[p];
     const int c = cell[p];
@@ -173,6 +161,97 @@ inline void add_point(const Setup& st, Workspace& ws, double hx, double hy, doub
       pr.win[c] = index;
     }
   }
+}
+
+// Cells of the three projections from the three cell indices.
+inline void projection_cells(int S, int c0, int c1, int c2, int cell[3]) {
+  cell[0] = (S - 1 - c0) * S + c1;
+  cell[1] = (S - 1 - c2) * S + c1;
+  cell[2] = (S - 1 - c2) * S + c0;
+}
+
+// Exact path: GPD's double arithmetic for a point inside the cuboid.
+template <int NP, bool HEIGHT>
+inline void add_point(const Setup& st, Workspace& ws, double hx, double hy, double hz, float d2,
+                      uint32_t index, uint32_t w, const uint32_t* input_index) {
+  const int S = st.size;
+  const double e0 = hx - st.x0, e1 = hy - st.y0, e2 = hz - st.z0;
+  const int c0 = cell_of(e0, st.sx, st.k0, st.cell, S);
+  const int c1 = cell_of(e1, st.sy, st.k1, st.cell, S);
+  const int c2 = (NP == 3) ? cell_of(e2, st.sz, st.k2, st.cell, S) : 0;
+  int cell[3];
+  projection_cells(S, c0, c1, c2, cell);
+  const double value[3] = {e2 * st.iu2, e0 * st.iu0, e1 * st.iu1};
+  update_cells<NP, HEIGHT>(ws, cell, value, d2, index, w, input_index);
+}
+
+// Float constants of the fast path.
+struct FastSetup {
+  float lo[3], hi[3];    // cuboid
+  float clo[3], chi[3];  // closing region (as a box)
+  float k[3];            // cells per metre
+  double iu[3];
+  int S;
+  explicit FastSetup(const Setup& st) {
+    const double l[3] = {st.x0, st.y0, st.z0}, h[3] = {st.x1, st.y1, st.z1};
+    const double cl[3] = {st.cb, st.cc - st.chalf, -st.chh},
+                 ch[3] = {st.ct, st.cc + st.chalf, st.chh};
+    const double kk[3] = {st.k0, st.k1, st.k2}, ii[3] = {st.iu0, st.iu1, st.iu2};
+    for (int j = 0; j < 3; ++j) {
+      lo[j] = static_cast<float>(l[j]);
+      hi[j] = static_cast<float>(h[j]);
+      clo[j] = static_cast<float>(cl[j]);
+      chi[j] = static_cast<float>(ch[j]);
+      k[j] = static_cast<float>(kk[j]);
+      iu[j] = ii[j];
+    }
+    S = st.size;
+  }
+};
+
+// Fast path from float hand coordinates (error < 1e-7 m): returns false when
+// a face or cell border is too close to decide, then the caller takes the
+// exact path. Otherwise the cells are exactly GPD's; the height values differ
+// from the double ones by ~1e-7 relative.
+template <int NP, bool HEIGHT>
+inline bool fast_point(const FastSetup& fs, const float h[3], Workspace& ws, float d2,
+                       uint32_t index, uint32_t w, const uint32_t* input_index, size_t& in_closing,
+                       size_t& in_cuboid) {
+  constexpr float m = 1e-6f;   // metres
+  constexpr float fm = 2e-4f;  // cell fraction
+  bool inside = true, closing = true;
+  int c[3];
+  double value[3];
+  for (int j = 0; j < 3; ++j) {
+    const float a = h[j] - fs.lo[j], b = fs.hi[j] - h[j];
+    const float ca = h[j] - fs.clo[j], cb = fs.chi[j] - h[j];
+    if (std::fabs(a) < m || std::fabs(b) < m || std::fabs(ca) < m || std::fabs(cb) < m)
+      return false;
+    inside = inside && a > 0 && b > 0;
+    closing = closing && ca > 0 && cb > 0;
+  }
+  in_closing += closing;
+  if (!inside) return true;
+  const int need = (NP == 3) ? 3 : 2;
+  for (int j = 0; j < need; ++j) {
+    const float e = h[j] - fs.lo[j];
+    const float f = e * fs.k[j];
+    const int ci = static_cast<int>(f);
+    const float r = f - static_cast<float>(ci);
+    if (r < fm || r > 1.f - fm) return false;
+    c[j] = std::min(ci, fs.S - 1);
+  }
+  if (NP == 1) c[2] = 0;
+  if (HEIGHT) {
+    for (int j = 0; j < 3; ++j) value[j] = double(h[j] - fs.lo[j]) * fs.iu[j];
+  }
+  // value[] order: projection 0 uses axis, 1 approach, 2 binormal.
+  const double pv[3] = {value[2], value[0], value[1]};
+  int cell[3];
+  projection_cells(fs.S, c[0], c[1], c[2], cell);
+  in_cuboid += w;
+  update_cells<NP, HEIGHT>(ws, cell, pv, d2, index, w, input_index);
+  return true;
 }
 
 // Fills the padded planes from the touched cells, dilates into the output,
@@ -200,16 +279,15 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
             std::fabs(st.R[k][0] * n[0] + st.R[k][1] * n[1] + st.R[k][2] * n[2]));
       if (L.height) hp[q] = 1.f - static_cast<float>(pr.hsum[cell] / pr.count[cell]);
     }
+    const image_ops::Box box = touched_box(pr.touched, S);
     float* nch[3];
-    for (int k = 0; k < 3; ++k) {
-      nch[k] = channel(L.normal_ch[p] + k);
-      image_ops::dilate3x3(np[k], S, nch[k]);
-    }
-    image_ops::minmax_to_255(nch, 3, pixels);
+    for (int k = 0; k < 3; ++k) nch[k] = channel(L.normal_ch[p] + k);
+    const float* nin[3] = {np[0], np[1], np[2]};
+    image_ops::dilate_scale(nin, 3, S, box, nch);
     if (L.height) {
       float* hch = channel(L.height_ch[p]);
-      image_ops::dilate3x3(hp, S, hch);
-      image_ops::minmax_to_255(&hch, 1, pixels);
+      const float* hin = hp;
+      image_ops::dilate_scale(&hin, 1, S, box, &hch);
     }
     if (L.shadow) finish_occlusion(job, st, ws, p, sp, channel(L.shadow_ch[p]), false);
   }
@@ -252,27 +330,90 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   double csum[3] = {0, 0, 0};
   double cw = 0;
   ws.neighbours.clear();
-  cloud.for_each_span(lo, hi, [&](uint32_t begin, uint32_t end) {
-    for (uint32_t i = begin; i < end; ++i) {
-      // PCL's radius search: float squared distance, strictly below r^2.
-      const float dx = X[i] - st.sf[0], dy = Y[i] - st.sf[1], dz = Z[i] - st.sf[2];
-      const float d2 = dx * dx + dy * dy + dz * dz;
-      if (!(d2 < st.radius2)) continue;
-      const double px = X[i], py = Y[i], pz = Z[i];
-      if (SHADOW) {
-        ws.neighbours.push_back(i);
-        csum[0] += W[i] * px;
-        csum[1] += W[i] * py;
-        csum[2] += W[i] * pz;
-        cw += W[i];
-      }
-      double hx, hy, hz;
-      st.to_hand(px, py, pz, hx, hy, hz);
-      in_closing += st.in_closing(hx, hy, hz);
-      if (!st.in_cuboid(hx, hy, hz)) continue;
-      in_cuboid += W[i];
-      add_point<NP, HEIGHT>(st, ws, hx, hy, hz, d2, i, W[i], cloud.input_index());
+  // The exact path (double, GPD's arithmetic) for one point within the radius.
+  auto exact = [&](uint32_t i, float d2) {
+    double hx, hy, hz;
+    st.to_hand(X[i], Y[i], Z[i], hx, hy, hz);
+    in_closing += st.in_closing(hx, hy, hz);
+    if (!st.in_cuboid(hx, hy, hz)) return;
+    in_cuboid += W[i];
+    add_point<NP, HEIGHT>(st, ws, hx, hy, hz, d2, i, W[i], cloud.input_index());
+  };
+  // A float pre-filter, four points at a time (SSE2), passes every point
+  // within 10 um of the union of the cuboid and the closing region; float
+  // rounding is below 1e-7 m here, so no point the exact test keeps is lost.
+  const double eps = 1e-5;
+  const double blo[3] = {std::min(st.x0, st.cb) - eps, std::min(st.y0, st.cc - st.chalf) - eps,
+                         std::min(st.z0, -st.chh) - eps};
+  const double bhi[3] = {std::max(st.x1, st.ct) + eps, std::max(st.y1, st.cc + st.chalf) + eps,
+                         std::max(st.z1, st.chh) + eps};
+  __m128 r[3][3], vlo[3], vhi[3];
+  for (int k = 0; k < 3; ++k) {
+    for (int j = 0; j < 3; ++j) r[k][j] = _mm_set1_ps(static_cast<float>(st.R[k][j]));
+    vlo[k] = _mm_set1_ps(static_cast<float>(blo[k]));
+    vhi[k] = _mm_set1_ps(static_cast<float>(bhi[k]));
+  }
+  const __m128 sx = _mm_set1_ps(st.sf[0]), sy = _mm_set1_ps(st.sf[1]), sz = _mm_set1_ps(st.sf[2]);
+  const __m128 r2 = _mm_set1_ps(st.radius2);
+  const FastSetup fs(st);
+  auto scalar = [&](uint32_t i) {
+    // PCL's radius search: float squared distance, strictly below r^2.
+    const float dx = X[i] - st.sf[0], dy = Y[i] - st.sf[1], dz = Z[i] - st.sf[2];
+    const float d2 = dx * dx + dy * dy + dz * dz;
+    if (!(d2 < st.radius2)) return;
+    if (SHADOW) {
+      ws.neighbours.push_back(i);
+      csum[0] += W[i] * double(X[i]);
+      csum[1] += W[i] * double(Y[i]);
+      csum[2] += W[i] * double(Z[i]);
+      cw += W[i];
     }
+    exact(i, d2);
+  };
+  cloud.for_each_span(lo, hi, [&](uint32_t begin, uint32_t end) {
+    uint32_t i = begin;
+    for (; i + 4 <= end; i += 4) {
+      const __m128 dx = _mm_sub_ps(_mm_loadu_ps(X + i), sx);
+      const __m128 dy = _mm_sub_ps(_mm_loadu_ps(Y + i), sy);
+      const __m128 dz = _mm_sub_ps(_mm_loadu_ps(Z + i), sz);
+      const __m128 d2 =
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz));
+      const __m128 in_r = _mm_cmplt_ps(d2, r2);
+      int mr = _mm_movemask_ps(in_r);
+      if (!mr) continue;
+      __m128 in_b = in_r;
+      alignas(16) float hs[3][4];
+      for (int k = 0; k < 3; ++k) {
+        const __m128 h = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r[k][0], dx), _mm_mul_ps(r[k][1], dy)),
+                                    _mm_mul_ps(r[k][2], dz));
+        _mm_store_ps(hs[k], h);
+        in_b = _mm_and_ps(in_b, _mm_and_ps(_mm_cmpgt_ps(h, vlo[k]), _mm_cmplt_ps(h, vhi[k])));
+      }
+      int mb = _mm_movemask_ps(in_b);
+      alignas(16) float d2s[4];
+      _mm_store_ps(d2s, d2);
+      if (SHADOW) {
+        while (mr) {
+          const int l = __builtin_ctz(mr);
+          mr &= mr - 1;
+          const uint32_t j = i + l;
+          ws.neighbours.push_back(j);
+          csum[0] += W[j] * double(X[j]);
+          csum[1] += W[j] * double(Y[j]);
+          csum[2] += W[j] * double(Z[j]);
+          cw += W[j];
+        }
+      }
+      while (mb) {
+        const int l = __builtin_ctz(mb);
+        mb &= mb - 1;
+        const float h[3] = {hs[0][l], hs[1][l], hs[2][l]};
+        if (!fast_point<NP, HEIGHT>(fs, h, ws, d2s[l], i + l, W[i + l], cloud.input_index(),
+                                    in_closing, in_cuboid))
+          exact(i + l, d2s[l]);
+      }
+    }
+    for (; i < end; ++i) scalar(i);
   });
   empty = in_closing == 0;
   points += in_cuboid;

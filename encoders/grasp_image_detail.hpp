@@ -11,6 +11,7 @@
 #include "dome/encoders/cloud.hpp"
 #include "dome/encoders/geometry.hpp"
 #include "dome/encoders/grasp_image.hpp"
+#include "dome/encoders/image_ops.hpp"
 
 namespace dome::grasp_detail {
 
@@ -124,6 +125,9 @@ struct Workspace {
   std::vector<uint64_t> bits;
   std::vector<double> steps;  // U_k
 };
+
+// Bounding box of a list of touched cells (empty box if none).
+image_ops::Box touched_box(const std::vector<int>& cells, int S);
 
 // Marks the occluded voxels that can reach the cuboid and accumulates their
 // jittered low corners (all realizations). Returns the voxels in the cuboid.

@@ -16,3 +16,19 @@ void dilate3x3(const float* in, int size, float* out);
 void minmax_to_255(float* const* planes, int count, int pixels);
 
 }  // namespace dome::image_ops
+
+namespace dome::image_ops {
+
+// A rectangle of pixels, inclusive bounds.
+struct Box {
+  int r0, r1, c0, c1;
+};
+
+// dilate3x3 + minmax_to_255 for `count` planes scaled jointly, when every
+// non-zero input pixel lies inside `touched`: only the touched box grown by one
+// pixel is computed, the rest of `out` is set to zero. Same results as the
+// two full-image functions.
+void dilate_scale(const float* const* in, int count, int size, const Box& touched,
+                  float* const* out);
+
+}  // namespace dome::image_ops

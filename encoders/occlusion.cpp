@@ -78,6 +78,18 @@ inline void accumulate(const Setup& st, Projection* proj, int r, double hx, doub
 
 }  // namespace
 
+image_ops::Box touched_box(const std::vector<int>& cells, int S) {
+  image_ops::Box b{S, -1, S, -1};
+  for (int cell : cells) {
+    const int r = cell / S, c = cell % S;
+    b.r0 = std::min(b.r0, r);
+    b.r1 = std::max(b.r1, r);
+    b.c0 = std::min(b.c0, c);
+    b.c1 = std::max(b.c1, c);
+  }
+  return b;
+}
+
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
   const EncoderCloud& cloud = *job.cloud;
   const auto& table = normal_table();
@@ -214,8 +226,8 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
         top = std::max(top, static_cast<float>(pr.ssum[r][cell] / pr.scount[r][cell]));
       for (int cell : pr.stouched[r])
         plane[pad(cell)] = top - static_cast<float>(pr.ssum[r][cell] / pr.scount[r][cell]);
-      image_ops::dilate3x3(plane, S, img);
-      image_ops::minmax_to_255(&img, 1, pixels);
+      const float* in = plane;
+      image_ops::dilate_scale(&in, 1, S, touched_box(pr.stouched[r], S), &img);
     }
     for (int cell : pr.stouched[r]) {
       plane[pad(cell)] = 0.f;
