@@ -52,6 +52,11 @@ struct OcclusionParams {
   int realizations = 3;       // odd, 1..15
 };
 
+// The corner shift of occluded voxel (ix, iy, iz) (integer 3 mm indices) in
+// jitter image `realization`, in units of 0.3 voxel along (1, 1, 1): a
+// quantile of N(0, 1) picked by a hash, the same for every call.
+double occlusion_jitter(int ix, int iy, int iz, int realization);
+
 class GraspImageEncoder {
  public:
   explicit GraspImageEncoder(GraspImageKind kind, ImageGeometry image = {}, HandGeometry hand = {},

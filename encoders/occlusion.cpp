@@ -19,7 +19,8 @@
 #include "dome/encoders/grasp_image_detail.hpp"
 #include "dome/encoders/image_ops.hpp"
 
-namespace dome::grasp_detail {
+namespace dome {
+namespace grasp_detail {
 
 namespace {
 
@@ -77,6 +78,15 @@ inline void accumulate(const Setup& st, Projection* proj, int r, double hx, doub
 }
 
 }  // namespace
+}  // namespace grasp_detail
+
+double occlusion_jitter(int ix, int iy, int iz, int realization) {
+  using namespace grasp_detail;
+  return normal_table()[mix(voxel_key(ix, iy, iz) + 0x9e3779b97f4a7c15ull * (realization + 1)) >>
+                        (64 - kTableBits)];
+}
+
+namespace grasp_detail {
 
 image_ops::Box touched_box(const std::vector<int>& cells, int S) {
   image_ops::Box b{S, -1, S, -1};
@@ -92,7 +102,6 @@ image_ops::Box touched_box(const std::vector<int>& cells, int S) {
 
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
   const EncoderCloud& cloud = *job.cloud;
-  const auto& table = normal_table();
   const double h = job.voxel, inv_h = 1.0 / h;
   // A marked position lies within h*sqrt(3) of its voxel's corner, and the
   // corner moves by at most |g| * 0.3 * h * sqrt(3) (|g| <= 3.3 in the table):
@@ -199,9 +208,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
           if (hx <= st.x0 - reach || hx >= st.x1 + reach || hy <= st.y0 - reach ||
               hy >= st.y1 + reach || hz <= st.z0 - reach || hz >= st.z1 + reach)
             continue;
-          const uint64_t key = voxel_key(gx, gy, gz);
           for (int r = 0; r < R; ++r) {
-            const double g = table[mix(key + 0x9e3779b97f4a7c15ull * (r + 1)) >> (64 - kTableBits)];
+            const double g = occlusion_jitter(gx, gy, gz, r);
             const double qx = hx + g * jh[0], qy = hy + g * jh[1], qz = hz + g * jh[2];
             if (!st.in_cuboid(qx, qy, qz)) continue;
             accumulate(st, ws.proj, r, qx, qy, qz);
@@ -252,4 +260,5 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
   }
 }
 
-}  // namespace dome::grasp_detail
+}  // namespace grasp_detail
+}  // namespace dome

@@ -1,0 +1,218 @@
+// Self-contained encoder tests: reference-twin agreement on a synthetic
+// scene, thread-count determinism, bad input, the 4-channel layout.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "dome/encoders/grasp_image.hpp"
+#include "dome/encoders/synthetic_scene.hpp"
+#include "dome/engine/error.hpp"
+#include "fixture_util.hpp"
+#include "reference_encoders.hpp"
+
+namespace dome::test {
+namespace {
+
+struct Scene {
+  SyntheticScene s;
+  std::vector<HandFrame> frames;
+};
+
+const Scene& scene() {
+  static const Scene sc = [] {
+    Scene x;
+    x.s = synthetic_scene(6000, 3, test_seed());
+    x.frames = synthetic_frames(x.s, 12, test_seed() + 1);
+    return x;
+  }();
+  return sc;
+}
+
+std::vector<cv::Mat> encode(GraspImageKind kind, const EncoderCloud& cloud,
+                            const std::vector<HandFrame>& frames, int threads,
+                            GraspEncodeStats* stats = nullptr, Tensor* out = nullptr) {
+  GraspImageEncoder enc(kind);
+  Tensor batch({static_cast<int>(frames.size()), enc.channels(), 60, 60});
+  std::vector<cv::Mat> images;
+  const GraspEncodeStats st = enc.encode(cloud, frames, batch, threads, &images);
+  if (stats) *stats = st;
+  if (out) *out = batch;
+  return images;
+}
+
+class TwinAgreement : public ::testing::TestWithParam<GraspImageKind> {};
+
+TEST_P(TwinAgreement, FastEncoderMatchesReferenceTwin) {
+  SCOPED_TRACE("seed " + std::to_string(test_seed()));
+  const GraspImageKind kind = GetParam();
+  const Scene& sc = scene();
+  EncoderCloud cloud(sc.s.points, sc.s.normals);
+  GraspEncodeStats stats;
+  const auto fast = encode(kind, cloud, sc.frames, 2, &stats);
+  reference::Cloud rc{sc.s.points, sc.s.normals};
+  std::vector<cv::Mat> twin;
+  for (const HandFrame& f : sc.frames) twin.push_back(reference::grasp_image(kind, rc, f));
+  const auto d = diff_channels(fast, twin);
+  size_t nonzero = 0;
+  for (int ch = 0; ch < static_cast<int>(d.size()); ++ch) {
+    SCOPED_TRACE("channel " + std::to_string(ch));
+    nonzero += d[ch].nonzero_b;
+    EXPECT_GE(d[ch].equal_fraction(), 0.999);
+    EXPECT_LE(d[ch].max_abs, 1);
+  }
+  EXPECT_GT(nonzero, 1000u) << "the scene should give non-trivial images";
+  EXPECT_LT(stats.empty_candidates, sc.frames.size());
+}
+
+INSTANTIATE_TEST_SUITE_P(AllKinds, TwinAgreement,
+                         ::testing::Values(GraspImageKind::Gpd15, GraspImageKind::Gpd12,
+                                           GraspImageKind::Gpd3, GraspImageKind::Qd4),
+                         [](const auto& info) {
+                           return std::string("ch") +
+                                  std::to_string(grasp_image_channels(info.param));
+                         });
+
+TEST(GraspImages, IdenticalForEveryThreadCount) {
+  const Scene& sc = scene();
+  EncoderCloud cloud(sc.s.points, sc.s.normals);
+  for (GraspImageKind kind : {GraspImageKind::Gpd15, GraspImageKind::Gpd12, GraspImageKind::Gpd3}) {
+    Tensor t1, t2, t3;
+    encode(kind, cloud, sc.frames, 1, nullptr, &t1);
+    encode(kind, cloud, sc.frames, 2, nullptr, &t2);
+    encode(kind, cloud, sc.frames, 3, nullptr, &t3);
+    ASSERT_EQ(t1.size(), t2.size());
+    EXPECT_EQ(0, std::memcmp(t1.data(), t2.data(), t1.size() * sizeof(float)));
+    EXPECT_EQ(0, std::memcmp(t1.data(), t3.data(), t1.size() * sizeof(float)));
+  }
+}
+
+TEST(GraspImages, FourChannelIsProjectionZeroOfTwelve) {
+  const Scene& sc = scene();
+  EncoderCloud cloud(sc.s.points, sc.s.normals);
+  const auto c12 = encode(GraspImageKind::Gpd12, cloud, sc.frames, 1);
+  const auto c4 = encode(GraspImageKind::Qd4, cloud, sc.frames, 1);
+  const auto c3 = encode(GraspImageKind::Gpd3, cloud, sc.frames, 1);
+  for (size_t n = 0; n < c12.size(); ++n) {
+    std::vector<cv::Mat> p12, p4, p3;
+    cv::split(c12[n], p12);
+    cv::split(c4[n], p4);
+    cv::split(c3[n], p3);
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(cv::countNonZero(p12[k] != p4[k]), 0);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(cv::countNonZero(p12[k] != p3[k]), 0);
+  }
+}
+
+TEST(GraspImages, ValuesAreIntegers0To255) {
+  const Scene& sc = scene();
+  EncoderCloud cloud(sc.s.points, sc.s.normals);
+  Tensor t;
+  encode(GraspImageKind::Gpd15, cloud, sc.frames, 1, nullptr, &t);
+  float hi = 0;
+  for (size_t i = 0; i < t.size(); ++i) {
+    ASSERT_EQ(t[i], std::round(t[i]));
+    ASSERT_GE(t[i], 0.f);
+    ASSERT_LE(t[i], 255.f);
+    hi = std::max(hi, t[i]);
+  }
+  EXPECT_EQ(hi, 255.f);
+}
+
+TEST(GraspImages, BadPointsAreSkippedAndCounted) {
+  const Scene& sc = scene();
+  Eigen::Matrix3Xf p = sc.s.points, n = sc.s.normals;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  p(0, 0) = nan;
+  p(1, 1) = inf;
+  n(2, 2) = nan;
+  n.col(3).setZero();
+  n.col(4).setZero();
+  EncoderCloud bad(p, n);
+  EXPECT_EQ(bad.stats().input_points, static_cast<size_t>(p.cols()));
+  EXPECT_EQ(bad.stats().nonfinite_points, 3u);
+  EXPECT_EQ(bad.stats().zero_normals, 2u);
+  EXPECT_EQ(bad.stats().used_points, static_cast<size_t>(p.cols()) - 5);
+  // The images equal those of the cloud without these five points.
+  Eigen::Matrix3Xf p2 = p.rightCols(p.cols() - 5), n2 = n.rightCols(n.cols() - 5);
+  EncoderCloud good(p2, n2);
+  for (GraspImageKind kind : {GraspImageKind::Gpd15, GraspImageKind::Gpd3}) {
+    Tensor a, b;
+    encode(kind, bad, sc.frames, 1, nullptr, &a);
+    encode(kind, good, sc.frames, 1, nullptr, &b);
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float)));
+  }
+}
+
+TEST(GraspImages, CandidateWithoutPointsGivesFlaggedZeroImage) {
+  const Scene& sc = scene();
+  EncoderCloud cloud(sc.s.points, sc.s.normals);
+  std::vector<HandFrame> frames = {sc.frames[0], sc.frames[1]};
+  frames[1].sample = Eigen::Vector3d(5, 5, 5);  // nothing near
+  GraspEncodeStats stats;
+  Tensor t;
+  encode(GraspImageKind::Gpd15, cloud, frames, 1, &stats, &t);
+  EXPECT_EQ(stats.empty_candidates, 1u);
+  EXPECT_EQ(stats.empty[0], 0);
+  EXPECT_EQ(stats.empty[1], 1);
+  const float* item = t.item(1);
+  for (size_t i = 0; i < t.item_size(); ++i) ASSERT_EQ(item[i], 0.f);
+  float first = 0;
+  for (size_t i = 0; i < t.item_size(); ++i) first = std::max(first, t.item(0)[i]);
+  EXPECT_GT(first, 0.f);
+}
+
+TEST(GraspImages, BadFramesGeometryAndShapesAreErrors) {
+  const Scene& sc = scene();
+  EncoderCloud cloud(sc.s.points, sc.s.normals);
+  GraspImageEncoder enc(GraspImageKind::Gpd12);
+  std::vector<HandFrame> frames = {sc.frames[0]};
+  Tensor ok({1, 12, 60, 60});
+  EXPECT_NO_THROW(enc.encode(cloud, frames, ok, 1));
+  Tensor wrong({1, 15, 60, 60});
+  EXPECT_THROW(enc.encode(cloud, frames, wrong, 1), Error);
+  Tensor wrong_n({2, 12, 60, 60});
+  EXPECT_THROW(enc.encode(cloud, frames, wrong_n, 1), Error);
+  frames[0].rotation(0, 0) += 0.1;  // not orthonormal
+  EXPECT_THROW(enc.encode(cloud, frames, ok, 1), Error);
+  frames = {sc.frames[0]};
+  frames[0].rotation.col(2) *= -1;  // left-handed
+  EXPECT_THROW(enc.encode(cloud, frames, ok, 1), Error);
+  ImageGeometry g;
+  g.volume_width = 0;
+  EXPECT_THROW(GraspImageEncoder(GraspImageKind::Gpd15, g), Error);
+  g = ImageGeometry();
+  g.volume_height = -0.02;
+  EXPECT_THROW(GraspImageEncoder(GraspImageKind::Gpd3, g), Error);
+  HandGeometry h;
+  h.hand_depth = 0;
+  EXPECT_THROW(GraspImageEncoder(GraspImageKind::Gpd3, ImageGeometry(), h), Error);
+  EXPECT_THROW(grasp_image_kind_from_channels(5), Error);
+  EXPECT_THROW(enc.encode(cloud, {sc.frames[0]}, ok, 0), Error);
+}
+
+TEST(GraspImages, TwoCamerasOccludeTheIntersection) {
+  // With a second camera seeing every point from the opposite side, the
+  // occluded set is the intersection of the two: never more than one camera's.
+  const Scene& sc = scene();
+  EncoderCloud one(sc.s.points, sc.s.normals, {Eigen::Vector3d::Zero()});
+  EncoderCloud two(sc.s.points, sc.s.normals,
+                   {Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1.2)});
+  GraspEncodeStats s1, s2;
+  encode(GraspImageKind::Gpd15, one, sc.frames, 1, &s1);
+  const auto i2 = encode(GraspImageKind::Gpd15, two, sc.frames, 1, &s2);
+  EXPECT_LT(s2.occlusion_points, s1.occlusion_points);
+  reference::Cloud rc{
+      sc.s.points, sc.s.normals, {Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 1.2)}};
+  std::vector<cv::Mat> twin;
+  for (int k = 0; k < 4; ++k)
+    twin.push_back(reference::grasp_image(GraspImageKind::Gpd15, rc, sc.frames[k]));
+  std::vector<cv::Mat> head(i2.begin(), i2.begin() + 4);
+  const auto d = diff_channels(head, twin);
+  for (int ch : {4, 9, 14}) {
+    EXPECT_GE(d[ch].equal_fraction(), 0.999);
+    EXPECT_LE(d[ch].max_abs, 1);
+  }
+}
+
+}  // namespace
+}  // namespace dome::test
