@@ -3,6 +3,7 @@
 
 #include "dome/encoders/grasp_image.hpp"
 #include "fixture_util.hpp"
+#include "reference_encoders.hpp"
 
 namespace dome::test {
 namespace {
@@ -81,6 +82,55 @@ TEST(GpdFixture, FifteenChannelMatchesGpd) {
     EXPECT_LE(d1[ch].nonzero_mismatch_fraction(), gpd_spread[ch].nonzero_mismatch_fraction());
     EXPECT_LE(d2[ch].nonzero_mismatch_fraction(), gpd_spread[ch].nonzero_mismatch_fraction());
   }
+}
+
+}  // namespace
+}  // namespace dome::test
+
+namespace dome::test {
+namespace {
+
+TEST(GpdFixture, ReferenceTwinMatchesGpdAndFastEncoder) {
+  DOME_REQUIRE_SHARED("fixtures/gpd-krylon/images_15ch.u8");
+  Eigen::Matrix3Xf points, normals;
+  load_krylon_cloud(points, normals);
+  const std::vector<HandFrame> frames = read_frames_json(krylon("frames.json"));
+  const auto gpd = read_gpd_images(krylon("images_15ch.u8"), 15);
+  const Encoded fast = encode_krylon(GraspImageKind::Gpd15);
+  reference::Cloud rc{points, normals};
+  std::vector<cv::Mat> twin, g, f;
+  for (int n = 0; n < 64; n += 9) {  // a few: the twin is slow
+    twin.push_back(reference::grasp_image(GraspImageKind::Gpd15, rc, frames[n]));
+    g.push_back(gpd[n]);
+    f.push_back(fast.images[n]);
+  }
+  const auto dg = diff_channels(twin, g);
+  const auto df = diff_channels(twin, f);
+  for (int ch = 0; ch < 15; ++ch) {
+    SCOPED_TRACE("channel " + std::to_string(ch));
+    EXPECT_GE(df[ch].equal_fraction(), 0.999);
+    EXPECT_LE(df[ch].max_abs, 1);
+    if (ch % 5 == 4) continue;  // occlusion: GPD's is random
+    EXPECT_GE(dg[ch].equal_fraction(), 0.99);
+    EXPECT_LE(dg[ch].max_abs, 1);
+  }
+}
+
+TEST(GpdFixture, EncodeCommandWritesGpdImages) {
+  DOME_REQUIRE_SHARED("fixtures/gpd-krylon/krylon_preprocessed_normals.pcd");
+  const std::string out = data_dir() + "/cli_krylon_12ch.u8",
+                    png = data_dir() + "/cli_krylon_12ch.png";
+  const std::string cmd = cli() + " encode --cloud " + krylon("krylon_preprocessed_normals.pcd") +
+                          " --frames " + krylon("frames.json") + " --channels 12 --out " + out +
+                          " --png " + png + " --threads 2 > /dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const auto ours = read_gpd_images(out, 12), gpd = read_gpd_images(krylon("images_12ch.u8"), 12);
+  ASSERT_EQ(ours.size(), gpd.size());
+  for (const auto& d : diff_channels(ours, gpd)) {
+    EXPECT_GE(d.equal_fraction(), 0.99);
+    EXPECT_LE(d.max_abs, 1);
+  }
+  EXPECT_TRUE(file_exists(png));
 }
 
 }  // namespace
