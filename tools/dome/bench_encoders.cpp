@@ -1,0 +1,58 @@
+// The `encoders` suite of dome bench: candidates/s of every encoder (15ch,
+// 12ch, 3ch, 4ch grasp images; crops = the proposal net's crops, samples/s) on
+// each thread count, on the GPD krylon fixture (if ../shared is present) and a
+// dense synthetic scene.
+#include "bench_suite.hpp"
+#include "dome/bench/encoders_workload.hpp"
+#include "dome/encoders/grasp_image.hpp"
+
+namespace dome::cli {
+namespace {
+
+void run_encoders(const BenchOptions& options, const BenchEmit& emit) {
+  const int batch = options.quick ? 64 : 256;
+  std::vector<std::unique_ptr<bench::EncoderWorkload>> scenes;
+  if (auto k = bench::krylon_workload(batch)) scenes.push_back(std::move(k));
+  scenes.push_back(bench::synthetic_workload(batch));
+  for (const auto& w : scenes) {
+    for (int threads : options.threads) {
+      ThreadPool pool(threads);
+      for (GraspImageKind kind : {GraspImageKind::Gpd15, GraspImageKind::Gpd12,
+                                  GraspImageKind::Gpd3, GraspImageKind::Qd4}) {
+        const GraspImageEncoder enc(kind);
+        Tensor t({batch, enc.channels(), 60, 60});
+        const double s =
+            median_seconds_per_call(options, [&] { enc.encode(*w->cloud, w->frames, t, pool); });
+        emit({{"suite", "encoders"},
+              {"encoder", grasp_image_kind_name(kind)},
+              {"scene", w->scene},
+              {"threads", threads},
+              {"candidates", batch},
+              {"candidates_per_s", batch / s},
+              {"us_per_candidate", s / batch * 1e6 * threads},
+              {"note", w->note}});
+      }
+      const ThreeViewMaps maps(w->proposal, w->points);
+      const double build =
+          median_seconds_per_call(options, [&] { ThreeViewMaps m(w->proposal, w->points); });
+      const int n = options.quick ? 256 : 1024;
+      std::vector<Eigen::Vector3d> samples(w->samples.begin(), w->samples.begin() + n);
+      Tensor t({n, 3, w->proposal.crop_size, w->proposal.crop_size});
+      const double s = median_seconds_per_call(options, [&] { maps.crop(samples, t, pool); });
+      emit({{"suite", "encoders"},
+            {"encoder", "crops"},
+            {"scene", w->scene},
+            {"threads", threads},
+            {"candidates", n},
+            {"candidates_per_s", n / s},
+            {"maps_ms", build * 1e3},
+            {"note",
+             "samples/s of the three 60x60 crops; maps (once per cloud, 1 thread) in maps_ms"}});
+    }
+  }
+}
+
+RegisterBenchSuite encoder_suite("encoders", {20, &run_encoders});
+
+}  // namespace
+}  // namespace dome::cli
