@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds Dome (installing its Debian packages if missing) and runs its main
-# job on the built-in default: a benchmark of all five networks on all cores.
+# job on the built-in default: `dome demo` makes a synthetic tabletop scene,
+# detects grasps on it and writes out/demo/grasps.json and grasps.png.
+# Extra arguments go to `dome demo`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
-exec build/dome bench --threads "$(nproc)" "$@"
+exec build/dome demo --out out/demo "$@"
