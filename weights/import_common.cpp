@@ -36,6 +36,117 @@ uint64_t checked_elements(const std::vector<int64_t>& dims, const std::string& w
   return n;
 }
 
+ChainBuilder::ChainBuilder(Shape input, std::string where)
+    : input_(input), shape_(std::move(input)), where_(std::move(where)) {
+  if (shape_.size() != 3) throw Error(where_ + ": the network input must be C x H x W");
+  for (int d : shape_)
+    if (d <= 0 || d > 4096) throw Error(where_ + ": bad network input " + shape_to_string(shape_));
+}
+
+std::string ChainBuilder::where(const std::string& name) const {
+  return where_ + ": layer '" + name + "'";
+}
+
+void ChainBuilder::conv(const std::string& name, Tensor weight, Tensor bias, int stride, int pad) {
+  const std::string at = where(name);
+  if (shape_.size() != 3)
+    throw Error(at + ": convolution of a flattened " + shape_to_string(shape_) + " input");
+  const Shape ws = weight.shape();  // a copy: weight is moved below
+  if (ws.size() != 4 || ws[2] != ws[3])
+    throw Error(at + ": weight " + shape_to_string(ws) + " is not O x I x k x k (square kernel)");
+  if (ws[1] != shape_[0])
+    throw Error(at + ": weight " + shape_to_string(ws) + " takes " + std::to_string(ws[1]) +
+                " channels, its input " + shape_to_string(shape_) + " has " +
+                std::to_string(shape_[0]));
+  if (stride <= 0 || stride > 64 || pad < 0 || pad > 64)
+    throw Error(at + ": stride " + std::to_string(stride) + " / pad " + std::to_string(pad) +
+                " out of range");
+  const int k = ws[2];
+  if (shape_[1] + 2 * pad < k || shape_[2] + 2 * pad < k)
+    throw Error(at + ": kernel " + std::to_string(k) + " larger than the input " +
+                shape_to_string(shape_));
+  if (bias.empty()) {
+    bias = Tensor({ws[0]});
+    bias.fill(0.f);
+  }
+  if (bias.shape() != Shape{ws[0]})
+    throw Error(at + ": bias " + shape_to_string(bias.shape()) + " does not match " +
+                std::to_string(ws[0]) + " filters");
+  SourceLayer l;
+  l.type = LayerType::Conv;
+  l.source_name = name;
+  l.in = ws[1];
+  l.out = ws[0];
+  l.kernel = k;
+  l.stride = stride;
+  l.pad = pad;
+  l.weight = std::move(weight);
+  l.bias = std::move(bias);
+  shape_ = {ws[0], (shape_[1] + 2 * pad - k) / stride + 1, (shape_[2] + 2 * pad - k) / stride + 1};
+  layers_.push_back(std::move(l));
+}
+
+void ChainBuilder::maxpool(const std::string& name, int kernel, int stride, bool ceil_rounding) {
+  const std::string at = where(name);
+  if (shape_.size() != 3)
+    throw Error(at + ": pooling of a flattened " + shape_to_string(shape_) + " input");
+  if (kernel <= 0 || kernel > 64 || stride <= 0 || stride > 64)
+    throw Error(at + ": kernel " + std::to_string(kernel) + " / stride " + std::to_string(stride) +
+                " out of range");
+  if (shape_[1] < kernel || shape_[2] < kernel)
+    throw Error(at + ": kernel " + std::to_string(kernel) + " larger than the input " +
+                shape_to_string(shape_));
+  Shape out = {shape_[0], (shape_[1] - kernel) / stride + 1, (shape_[2] - kernel) / stride + 1};
+  if (ceil_rounding)
+    for (int d : {1, 2})
+      if ((shape_[d] - kernel) % stride != 0)
+        throw Error(at + ": rounds its output size up (ceil), which for input " +
+                    shape_to_string(shape_) + " differs from Dome's pooling (floor)");
+  SourceLayer l;
+  l.type = LayerType::MaxPool;
+  l.source_name = name;
+  l.kernel = kernel;
+  l.stride = stride;
+  shape_ = out;
+  layers_.push_back(std::move(l));
+}
+
+void ChainBuilder::fc(const std::string& name, Tensor weight, Tensor bias) {
+  const std::string at = where(name);
+  const Shape ws = weight.shape();  // a copy: weight is moved below
+  const size_t flat = shape_elements(shape_);
+  if (ws.size() != 2 || static_cast<size_t>(ws[1]) != flat)
+    throw Error(at + ": weight " + shape_to_string(ws) + " does not take the " +
+                std::to_string(flat) + " inputs of " + shape_to_string(shape_));
+  if (bias.empty()) {
+    bias = Tensor({ws[0]});
+    bias.fill(0.f);
+  }
+  if (bias.shape() != Shape{ws[0]})
+    throw Error(at + ": bias " + shape_to_string(bias.shape()) + " does not match " +
+                std::to_string(ws[0]) + " outputs");
+  SourceLayer l;
+  l.type = LayerType::FullyConnected;
+  l.source_name = name;
+  l.in = ws[1];
+  l.out = ws[0];
+  l.weight = std::move(weight);
+  l.bias = std::move(bias);
+  shape_ = {ws[0]};
+  layers_.push_back(std::move(l));
+}
+
+void ChainBuilder::flatten(const std::string& /*name*/) {
+  shape_ = {static_cast<int>(shape_elements(shape_))};
+}
+
+void ChainBuilder::activation(LayerType type, const std::string& name) {
+  SourceLayer l;
+  l.type = type;
+  l.source_name = name;
+  layers_.push_back(std::move(l));
+}
+
 namespace {
 
 std::string describe_layer(const LayerDesc& l) {
@@ -91,8 +202,7 @@ std::string describe(const std::vector<SourceLayer>& layers) {
 }
 
 WeightFile assemble(std::vector<SourceLayer> layers, const Shape& input,
-                    const ImportOptions& options, nlohmann::json source, bool trained,
-                    const std::string& where) {
+                    const ImportOptions& options, nlohmann::json source, const std::string& where) {
   // Dome's classifiers end in logits; a source net that ends in a softmax over
   // two classes computes the same ranking and `dome classify` prints the
   // softmax anyway, so the layer is dropped and recorded, not hidden.
@@ -162,7 +272,7 @@ WeightFile assemble(std::vector<SourceLayer> layers, const Shape& input,
     w.tensors.emplace(kOrientationTensor, std::move(table));
     source["orientation_table"] = "Dome's quarter-dome table, as stated with --orientations dome";
   }
-  w.metadata = {{"trained", trained}, {"source", std::move(source)}};
+  w.metadata = {{"trained", options.trained}, {"source", std::move(source)}};
   w.validate(where);
   return w;
 }

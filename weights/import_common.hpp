@@ -21,6 +21,8 @@ struct ImportOptions {
   // Proposal nets need Dome's orientation table, which no source format can
   // carry: the user must state that the weights were trained for it.
   bool dome_orientations = false;
+  // Recorded as metadata["trained"]; false for test and benchmark weights.
+  bool trained = true;
 };
 
 // Bounds on what any source file may cost. The largest real tensor (fc1 of
@@ -45,15 +47,42 @@ struct SourceLayer {
   Tensor weight, bias;  // only for Conv and FullyConnected
 };
 
+// Builds the layer chain of a source network while tracking the per-image
+// shape, so every importer checks shapes the same way and names the source
+// layer when something does not fit.
+class ChainBuilder {
+ public:
+  ChainBuilder(Shape input, std::string where);
+  // weight {O, I, k, k} (OIHW); bias {O} or empty for none.
+  void conv(const std::string& name, Tensor weight, Tensor bias, int stride, int pad);
+  // ceil_rounding: the source rounds the output size up (Caffe, OpenVINO
+  // "ceil"); accepted only where that gives the same size as Dome's floor.
+  void maxpool(const std::string& name, int kernel, int stride, bool ceil_rounding);
+  // weight {O, I} with I the channel-major flattened input; bias {O} or empty.
+  void fc(const std::string& name, Tensor weight, Tensor bias);
+  // Flattening to C*H*W channel-major: what Dome's fc does implicitly.
+  void flatten(const std::string& name);
+  void activation(LayerType type, const std::string& name);
+
+  const Shape& shape() const { return shape_; }
+  const Shape& input() const { return input_; }
+  std::vector<SourceLayer>& layers() { return layers_; }
+  std::string where(const std::string& name) const;
+
+ private:
+  Shape input_, shape_;
+  std::string where_;
+  std::vector<SourceLayer> layers_;
+};
+
 // Checks the layers against `options.model` (or, when empty, against every
 // built-in model) and returns the WeightFile with Dome's tensor names.
 // A trailing Softmax over the two logits of a classifier is dropped and
 // recorded in the source record: Dome's classifiers output logits, and
 // `dome classify` reports both the logit difference and the softmax.
-// `source` becomes metadata["source"]; `trained` goes to metadata["trained"].
+// `source` becomes metadata["source"]; options.trained metadata["trained"].
 WeightFile assemble(std::vector<SourceLayer> layers, const Shape& input,
-                    const ImportOptions& options, nlohmann::json source, bool trained,
-                    const std::string& where);
+                    const ImportOptions& options, nlohmann::json source, const std::string& where);
 
 // "conv 15->20 k5 s1 p0, maxpool k2 s2, ..." for error messages.
 std::string describe(const std::vector<SourceLayer>& layers);

@@ -149,7 +149,7 @@ WeightFile import_gpd_files(const std::map<std::string, std::string>& files,
       "transposed to Dome's OI channel-major; ip2 input-major, transposed";
   ImportOptions o = options;
   o.model = model.name;
-  return assemble(std::move(layers), model.input, o, std::move(source), true, where);
+  return assemble(std::move(layers), model.input, o, std::move(source), where);
 }
 
 }  // namespace dome::import

@@ -4,22 +4,27 @@
 
 #include "command.hpp"
 #include "dome/weights/import_gpd.hpp"
+#include "dome/weights/import_onnx.hpp"
 
 namespace dome::cli {
 namespace {
 
 const char* kUsage =
     "usage: dome import gpd DIR -o OUT [--model NAME]\n"
+    "       dome import onnx FILE.onnx -o OUT [--model NAME]\n"
     "\n"
     "  Converts weights into Dome's native format, recording where they came from.\n"
     "  gpd       GPD's raw float32 folder (conv1_weights.bin, ... ip2_biases.bin); the\n"
     "            model (lenet-15, lenet-12, lenet-3, lenet-4: GPD's Caffe-trained LeNet,\n"
     "            no ReLU after the convolutions) follows from conv1's size.\n"
+    "  onnx      an ONNX model as PyTorch exports Dome's nets (opset 9-17: Conv, MaxPool,\n"
+    "            Relu, Flatten/Reshape, Gemm or MatMul+Add, Softmax, Sigmoid)\n"
     "  --model NAME        the Dome model the weights are for when the source cannot say\n"
     "                      (lenet-15, lenet-15-relu, ..., psn-196); checked against the file\n"
     "  --orientations dome proposal nets only: the weights were trained for Dome's\n"
     "                      quarter-dome orientation table\n"
-    "  --fp16              store tensors as float16\n";
+    "  --fp16              store tensors as float16\n"
+    "  --untrained         mark the weights as untrained (tests, benchmarks)\n";
 
 int run(const Args& args) {
   ArgParser p(args, kUsage);
@@ -32,6 +37,7 @@ int run(const Args& args) {
                 orientations + "'");
   options.dome_orientations = orientations == "dome";
   const bool fp16 = p.has("--fp16");
+  options.trained = !p.has("--untrained");
   const std::vector<std::string> pos = p.positional();
   p.finish();
   if (pos.empty() || out.empty())
@@ -46,6 +52,9 @@ int run(const Args& args) {
   if (kind == "gpd") {
     need(1);
     w = import::import_gpd(pos[1], options);
+  } else if (kind == "onnx") {
+    need(1);
+    w = import::import_onnx(pos[1], options);
   } else {
     throw Error("unknown source kind '" + kind + "' (gpd, caffe, onnx, openvino)\n" + kUsage);
   }
