@@ -5,8 +5,12 @@
 #include <sys/stat.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -71,6 +75,40 @@ inline Tensor images_to_nchw(const std::string& raw, int n, int c, int hw = 60) 
 // frames.json stores numbers as strings; accept both.
 inline double json_number(const nlohmann::json& v) {
   return v.is_string() ? std::stod(v.get<std::string>()) : v.get<double>();
+}
+
+inline Tensor read_f32(const std::string& path, Shape shape) {
+  const std::string bytes = slurp(path);
+  Tensor t(shape);
+  EXPECT_EQ(bytes.size(), t.size() * 4) << path;
+  std::memcpy(t.data(), bytes.data(), std::min(bytes.size(), t.size() * 4));
+  return t;
+}
+
+// Float32 sums of up to K = 7200 terms in another order than the source
+// framework's: errors grow like eps * sqrt(K) relative to the output scale
+// (inputs are 0..255 pixels, so logits reach the hundreds).
+inline double output_tolerance(const Tensor& want) {
+  double scale = 1;
+  for (size_t i = 0; i < want.size(); ++i)
+    scale = std::max(scale, std::fabs(static_cast<double>(want[i])));
+  return 8 * std::numeric_limits<float>::epsilon() * std::sqrt(7200.0) * scale;
+}
+
+// Max |Dome - want| running `weights` on `x` with the given thread count.
+inline double max_output_error(const ModelDesc& model, const std::map<std::string, Tensor>& weights,
+                               const Tensor& x, const Tensor& want, int threads) {
+  NetworkOptions o;
+  o.threads = threads;
+  Network net(model, weights, o);
+  Tensor got;
+  net.run(x, got);
+  EXPECT_EQ(got.shape(), want.shape());
+  if (got.shape() != want.shape()) return INFINITY;
+  double worst = 0;
+  for (size_t i = 0; i < want.size(); ++i)
+    worst = std::max(worst, std::fabs(static_cast<double>(got[i]) - want[i]));
+  return worst;
 }
 
 }  // namespace dome::test

@@ -36,14 +36,6 @@ nlohmann::json manifest() {
   return nlohmann::json::parse(test::slurp(fixture_dir() + "/manifest.json"));
 }
 
-Tensor read_f32(const std::string& path, Shape shape) {
-  const std::string bytes = test::slurp(path);
-  Tensor t(shape);
-  EXPECT_EQ(bytes.size(), t.size() * 4) << path;
-  std::memcpy(t.data(), bytes.data(), std::min(bytes.size(), t.size() * 4));
-  return t;
-}
-
 TEST(OnnxImport, MatchesPyTorchAtEveryOpset) {
   if (!make_fixtures().empty()) GTEST_SKIP() << make_fixtures();
   const auto cases = manifest()["cases"];
@@ -60,26 +52,14 @@ TEST(OnnxImport, MatchesPyTorchAtEveryOpset) {
     EXPECT_EQ(w.metadata["source"]["opset"], c["opset"]);
     EXPECT_EQ(w.metadata["source"].contains("dropped_layers"), c["head"] == "softmax");
     const int n = c["batch"], ch = c["channels"], outs = c["outputs"];
-    const Tensor x = read_f32(fixture_dir() + "/" + c["input"].get<std::string>(), {n, ch, 60, 60});
-    const Tensor want = read_f32(fixture_dir() + "/" + c["output"].get<std::string>(), {n, outs});
+    const Tensor x =
+        test::read_f32(fixture_dir() + "/" + c["input"].get<std::string>(), {n, ch, 60, 60});
+    const Tensor want =
+        test::read_f32(fixture_dir() + "/" + c["output"].get<std::string>(), {n, outs});
+    const double tol = test::output_tolerance(want);
     for (int threads : {1, 2}) {
-      NetworkOptions no;
-      no.threads = threads;
-      Network net(w.model, w.tensors, no);
-      Tensor got;
-      net.run(x, got);
-      ASSERT_EQ(got.shape(), want.shape());
-      // Float32 sums of up to K = 7200 terms in a different order than
-      // PyTorch's: errors grow like eps * sqrt(K) relative to the output
-      // scale (inputs are 0..255 pixels, so logits reach the hundreds).
-      double scale = 1;
-      for (size_t i = 0; i < want.size(); ++i)
-        scale = std::max(scale, std::fabs(static_cast<double>(want[i])));
-      const double tol = 8 * std::numeric_limits<float>::epsilon() * std::sqrt(7200.0) * scale;
-      double worst = 0;
-      for (size_t i = 0; i < want.size(); ++i)
-        worst = std::max(worst, std::fabs(static_cast<double>(got[i]) - want[i]));
-      EXPECT_LE(worst, tol) << "threads " << threads << ", output scale " << scale;
+      const double worst = test::max_output_error(w.model, w.tensors, x, want, threads);
+      EXPECT_LE(worst, tol) << "threads " << threads;
       if (threads == 1)
         std::printf("[ info ] %s: max |dome - torch| %.3g (tolerance %.3g)\n", file.c_str(), worst,
                     tol);

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "dome/weights/import_caffe.hpp"
 #include "dome/weights/import_gpd.hpp"
 #include "dome/weights/import_onnx.hpp"
 
@@ -11,12 +12,15 @@ namespace {
 
 const char* kUsage =
     "usage: dome import gpd DIR -o OUT [--model NAME]\n"
+    "       dome import caffe NET.prototxt WEIGHTS.caffemodel -o OUT [--model NAME]\n"
     "       dome import onnx FILE.onnx -o OUT [--model NAME]\n"
     "\n"
     "  Converts weights into Dome's native format, recording where they came from.\n"
     "  gpd       GPD's raw float32 folder (conv1_weights.bin, ... ip2_biases.bin); the\n"
     "            model (lenet-15, lenet-12, lenet-3, lenet-4: GPD's Caffe-trained LeNet,\n"
     "            no ReLU after the convolutions) follows from conv1's size.\n"
+    "  caffe     a V2 prototxt (Input/MemoryData, Convolution, Pooling MAX, InnerProduct,\n"
+    "            ReLU, Sigmoid, Softmax, Dropout) and its binary caffemodel\n"
     "  onnx      an ONNX model as PyTorch exports Dome's nets (opset 9-17: Conv, MaxPool,\n"
     "            Relu, Flatten/Reshape, Gemm or MatMul+Add, Softmax, Sigmoid)\n"
     "  --model NAME        the Dome model the weights are for when the source cannot say\n"
@@ -52,6 +56,9 @@ int run(const Args& args) {
   if (kind == "gpd") {
     need(1);
     w = import::import_gpd(pos[1], options);
+  } else if (kind == "caffe") {
+    need(2);
+    w = import::import_caffe(pos[1], pos[2], options);
   } else if (kind == "onnx") {
     need(1);
     w = import::import_onnx(pos[1], options);
