@@ -6,6 +6,7 @@
 #include "dome/weights/import_caffe.hpp"
 #include "dome/weights/import_gpd.hpp"
 #include "dome/weights/import_onnx.hpp"
+#include "dome/weights/import_openvino.hpp"
 
 namespace dome::cli {
 namespace {
@@ -14,6 +15,7 @@ const char* kUsage =
     "usage: dome import gpd DIR -o OUT [--model NAME]\n"
     "       dome import caffe NET.prototxt WEIGHTS.caffemodel -o OUT [--model NAME]\n"
     "       dome import onnx FILE.onnx -o OUT [--model NAME]\n"
+    "       dome import openvino NET.xml NET.bin -o OUT [--model NAME]\n"
     "\n"
     "  Converts weights into Dome's native format, recording where they came from.\n"
     "  gpd       GPD's raw float32 folder (conv1_weights.bin, ... ip2_biases.bin); the\n"
@@ -23,6 +25,7 @@ const char* kUsage =
     "            ReLU, Sigmoid, Softmax, Dropout) and its binary caffemodel\n"
     "  onnx      an ONNX model as PyTorch exports Dome's nets (opset 9-17: Conv, MaxPool,\n"
     "            Relu, Flatten/Reshape, Gemm or MatMul+Add, Softmax, Sigmoid)\n"
+    "  openvino  OpenVINO IR v2-v7 (blob form, FP32) of the LeNet family, as GPD ships it\n"
     "  --model NAME        the Dome model the weights are for when the source cannot say\n"
     "                      (lenet-15, lenet-15-relu, ..., psn-196); checked against the file\n"
     "  --orientations dome proposal nets only: the weights were trained for Dome's\n"
@@ -62,6 +65,9 @@ int run(const Args& args) {
   } else if (kind == "onnx") {
     need(1);
     w = import::import_onnx(pos[1], options);
+  } else if (kind == "openvino") {
+    need(2);
+    w = import::import_openvino(pos[1], pos[2], options);
   } else {
     throw Error("unknown source kind '" + kind + "' (gpd, caffe, onnx, openvino)\n" + kUsage);
   }

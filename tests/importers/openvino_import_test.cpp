@@ -1,0 +1,171 @@
+// OpenVINO IR: GPD's two real .xml files with a .bin written from known
+// weights at exactly the offsets the XML gives (found here with a regular
+// expression, independently of the importer's XML parser), then edits of
+// those files that must be refused by name.
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "dome/engine/error.hpp"
+#include "dome/models/models.hpp"
+#include "dome/weights/import_openvino.hpp"
+#include "import_test_util.hpp"
+
+namespace dome {
+namespace {
+
+struct Real {
+  const char* xml;
+  const char* model;
+};
+const Real kReal[] = {{"single_view_15_channels.xml", "lenet-15"},
+                      {"two_views_12_channels_curv_axis.xml", "lenet-12-relu"}};
+
+// Known weights for `model` and a .bin holding them at the XML's offsets:
+// the weighted layers appear in the XML in Dome's order (conv1, conv2, fc1,
+// fc2), each with <weights offset size/> then <biases offset size/>.
+std::string bin_for(const std::string& xml, const WeightFile& w) {
+  static const std::regex blob(R"#(<(weights|biases) offset="(\d+)" size="(\d+)"/>)#");
+  const char* order[] = {"conv1.weight", "conv1.bias", "conv2.weight", "conv2.bias",
+                         "fc1.weight",   "fc1.bias",   "fc2.weight",   "fc2.bias"};
+  std::string bin;
+  size_t k = 0;
+  for (auto it = std::sregex_iterator(xml.begin(), xml.end(), blob); it != std::sregex_iterator();
+       ++it, ++k) {
+    EXPECT_LT(k, 8u);
+    if (k >= 8) break;
+    const size_t offset = std::stoull((*it)[2]), size = std::stoull((*it)[3]);
+    const Tensor& t = w.tensors.at(order[k]);
+    EXPECT_EQ(size, t.size() * 4) << order[k];
+    if (bin.size() < offset + size) bin.resize(offset + size, '\x7f');  // gaps hold garbage
+    std::memcpy(&bin[offset], t.data(), std::min(size, t.size() * 4));
+  }
+  EXPECT_EQ(k, 8u);
+  return bin;
+}
+
+TEST(OpenvinoImport, RealXmlsWithGeneratedBin) {
+  DOME_REQUIRE_SHARED("data/gpd/single_view_15_channels.xml");
+  for (const Real& r : kReal) {
+    SCOPED_TRACE(r.xml);
+    const std::string xml = test::slurp(test::shared_dir() + "/data/gpd/" + r.xml);
+    const WeightFile known = random_weights(models::by_name(r.model), 42);
+    const std::string bin = bin_for(xml, known);
+    const WeightFile w = import::import_openvino_bytes(xml, bin, {}, r.xml, {{"kind", "openvino"}});
+    EXPECT_EQ(w.model.name, r.model);
+    for (const auto& [name, t] : known.tensors) {
+      ASSERT_TRUE(w.tensors.count(name)) << name;
+      ASSERT_EQ(w.tensors.at(name).shape(), t.shape()) << name;
+      EXPECT_EQ(std::memcmp(w.tensors.at(name).data(), t.data(), t.size() * 4), 0) << name;
+    }
+    EXPECT_EQ(w.metadata["source"]["ir_version"], std::string(r.xml).find("two") == 0 ? 4 : 2);
+  }
+}
+
+TEST(OpenvinoImport, CliOnRealXml) {
+  DOME_REQUIRE_SHARED("data/gpd/two_views_12_channels_curv_axis.xml");
+  const std::string xml_path = test::shared_dir() + "/data/gpd/two_views_12_channels_curv_axis.xml";
+  const std::string bin_path = test::data_dir() + "/two_views.bin";
+  test::spit(bin_path,
+             bin_for(test::slurp(xml_path), random_weights(models::by_name("lenet-12-relu"), 3)));
+  const std::string out = test::data_dir() + "/openvino-cli.dwt";
+  const auto r = test::run(test::quote(test::cli()) + " import openvino " + test::quote(xml_path) +
+                           " " + test::quote(bin_path) + " -o " + test::quote(out));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const WeightFile w = WeightFile::read(out);
+  EXPECT_EQ(w.model.name, "lenet-12-relu");
+  EXPECT_EQ(w.metadata["source"]["mo_version"], "1.5.12.49d067a0");
+}
+
+// Replaces the first occurrence of `from` (which must exist) in `s`.
+std::string edit(std::string s, const std::string& from, const std::string& to) {
+  const size_t at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) s.replace(at, from.size(), to);
+  return s;
+}
+
+TEST(OpenvinoImport, RefusesUnsupportedAndHostileFiles) {
+  DOME_REQUIRE_SHARED("data/gpd/two_views_12_channels_curv_axis.xml");
+  const std::string xml =
+      test::slurp(test::shared_dir() + "/data/gpd/two_views_12_channels_curv_axis.xml");
+  const std::string bin = bin_for(xml, random_weights(models::by_name("lenet-12-relu"), 9));
+  struct Case {
+    std::string what, xml, bin;
+    std::vector<std::string> expect;
+  };
+  const std::vector<Case> cases = {
+      {"unknown layer type",
+       edit(xml, R"(name="10" precision="FP32" type="ReLU")",
+            R"(name="10" precision="FP32" type="Elu")"),
+       bin,
+       {"'10'", "Elu"}},
+      {"grouped conv", edit(xml, R"(group="1")", R"(group="2")"), bin, {"'9'", "grouped"}},
+      {"unknown attribute",
+       edit(xml, R"(output="20")", R"(output="20" frobnicate="1")"),
+       bin,
+       {"'9'", "frobnicate"}},
+      {"average pooling",
+       edit(xml, "pool-method=\"max\"", "pool-method=\"avg\""),
+       bin,
+       {"'11'", "avg"}},
+      {"fp16 precision",
+       edit(xml, R"(name="9" precision="FP32")", R"(name="9" precision="FP16")"),
+       bin,
+       {"'9'", "FP16"}},
+      {"truncated bin", xml, bin.substr(0, bin.size() - 5), {"'33'", "beyond the end"}},
+      {"wrong blob size",
+       edit(xml, R"(<biases offset="24000" size="80"/>)", R"(<biases offset="24000" size="84"/>)"),
+       bin,
+       {"'9'", "84 bytes"}},
+      {"absurd offset",
+       edit(xml, R"(<weights offset="0")", R"(<weights offset="99999999999999999999")"),
+       bin,
+       {"'9'", "out of range"}},
+      {"declared shape",
+       edit(xml, "<dim>56</dim>", "<dim>57</dim>"),
+       bin,
+       {"'9'", "declares output"}},
+      {"duplicate id",
+       edit(xml, R"(<layer id="2")", R"(<layer id="1")"),
+       bin,
+       {"two layers have id 1"}},
+      {"duplicate name",
+       edit(xml, R"(name="10")", R"(name="9")"),
+       bin,
+       {"two layers are named '9'"}},
+      {"cycle",
+       edit(xml, "</edges>",
+            R"(<edge from-layer="10" from-port="3" to-layer="1" to-port="0"/></edges>)"),
+       bin,
+       {"two inputs"}},
+      {"branch",
+       edit(xml, "</edges>",
+            R"(<edge from-layer="9" from-port="1" to-layer="4" to-port="0"/></edges>)"),
+       bin,
+       {"feeds two layers"}},
+      {"dangling layer",
+       edit(xml, R"(<edge from-layer="9" from-port="1" to-layer="10" to-port="0"/>)", ""),
+       bin,
+       {"'33'", "not on the chain"}},
+      {"IR v10", edit(xml, R"(version="4")", R"(version="10")"), bin, {"IR version 10"}},
+      {"not XML", xml.substr(0, xml.size() / 2), bin, {"XML"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    try {
+      import::import_openvino_bytes(c.xml, c.bin, {}, "ir.xml", {});
+      ADD_FAILURE() << "imported";
+    } catch (const Error& e) {
+      for (const auto& want : c.expect)
+        EXPECT_NE(std::string(e.what()).find(want), std::string::npos)
+            << "'" << want << "' missing from: " << e.what();
+    }
+  }
+  import::ImportOptions o;
+  o.model = "lenet-12";  // the file has ReLUs after its convolutions
+  EXPECT_THROW(import::import_openvino_bytes(xml, bin, o, "ir.xml", {}), Error);
+}
+
+}  // namespace
+}  // namespace dome
