@@ -15,5 +15,7 @@ foreach(name dome_caffe dome_onnx)
     VERBATIM)
   list(APPEND DOME_PROTO_SOURCES ${DOME_PROTO_OUT}/${name}.pb.cc)
 endforeach()
+# A target other directories (fuzz/) can depend on to get the files generated.
+add_custom_target(dome_proto_gen DEPENDS ${DOME_PROTO_SOURCES})
 # Generated code is not ours to warn about.
 set_source_files_properties(${DOME_PROTO_SOURCES} PROPERTIES COMPILE_OPTIONS "-w")

@@ -4,7 +4,6 @@
 #include <google/protobuf/text_format.h>
 
 #include <map>
-#include <regex>
 #include <set>
 
 #include "dome/engine/error.hpp"
@@ -29,10 +28,28 @@ class FirstError : public google::protobuf::io::ErrorCollector {
   std::string text;
 };
 
+// True if some line starts (after blanks) with "layers" followed by blanks
+// and "{": Caffe's pre-2015 format, whose layer list has that name. A plain
+// scan, linear in the text, so a hostile prototxt costs no more.
+bool uses_v1_layers(const std::string& text) {
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && blank(text[i])) ++i;
+    if (text.compare(i, 6, "layers") == 0) {
+      size_t j = i + 6;
+      while (j < text.size() && (blank(text[j]) || text[j] == '\n')) ++j;
+      if (j < text.size() && text[j] == '{') return true;
+    }
+    i = text.find('\n', i);
+    if (i == std::string::npos) break;
+    ++i;
+  }
+  return false;
+}
+
 NetParameter parse_prototxt(const std::string& text, const std::string& where) {
-  // Caffe's pre-2015 format names its layer list 'layers' with V1 messages.
-  static const std::regex v1(R"((^|\n)\s*layers\s*\{)");
-  if (std::regex_search(text, v1))
+  if (uses_v1_layers(text))
     throw Error(where +
                 ": uses Caffe's V1 'layers' format, which Dome does not read; upgrade it "
                 "with Caffe's upgrade_net_proto_text tool");

@@ -21,6 +21,11 @@ const std::string& make_fixtures() {
         test::run(std::string(test::kPython) + " -c 'import torch, google.protobuf'");
     if (probe.status != 0) return "torch / protobuf are not importable: " + probe.output;
     if (test::run("protoc --version").status != 0) return std::string("protoc is not on PATH");
+    test::make_dir(fixture_dir());
+    test::FileLock lock(fixture_dir() + ".lock");
+    const std::string script = test::source_dir() + "/tools/make_caffe_fixtures.py";
+    const std::string proto = test::source_dir() + "/weights/proto/dome_caffe.proto";
+    if (test::up_to_date(fixture_dir() + "/manifest.json", {script, proto})) return std::string();
     const std::string pb2 = fixture_dir() + "/pb2";
     test::make_dir(fixture_dir());
     test::make_dir(pb2);

@@ -2,7 +2,10 @@
 // /usr/bin/python3) and the GPD fixture records.
 #pragma once
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <array>
 #include <cmath>
@@ -39,6 +42,37 @@ inline void spit(const std::string& path, const std::string& bytes) {
 }
 
 inline void make_dir(const std::string& path) { ::mkdir(path.c_str(), 0755); }
+
+// True if `output` exists and is newer than every file in `inputs`: ctest
+// runs each test in its own process, so generated fixtures are reused
+// instead of regenerated per test.
+inline bool up_to_date(const std::string& output, const std::vector<std::string>& inputs) {
+  struct stat out {};
+  if (::stat(output.c_str(), &out) != 0) return false;
+  for (const auto& in : inputs) {
+    struct stat st {};
+    if (::stat(in.c_str(), &st) != 0 || st.st_mtime >= out.st_mtime) return false;
+  }
+  return true;
+}
+
+// Holds an exclusive lock on `path` for its lifetime: ctest -j runs tests
+// of one binary in parallel processes, which must not generate the same
+// fixtures at once.
+class FileLock {
+ public:
+  explicit FileLock(const std::string& path) : fd_(::open(path.c_str(), O_CREAT | O_RDWR, 0644)) {
+    if (fd_ >= 0) ::flock(fd_, LOCK_EX);
+  }
+  ~FileLock() {
+    if (fd_ >= 0) ::close(fd_);  // releases the lock
+  }
+  FileLock(const FileLock&) = delete;
+  FileLock& operator=(const FileLock&) = delete;
+
+ private:
+  int fd_;
+};
 
 struct RunResult {
   int status = -1;

@@ -17,15 +17,19 @@ namespace {
 
 std::string fixture_dir() { return test::data_dir() + "/onnx"; }
 
-// Runs the fixture script once per test binary; the reason when it cannot.
+// Runs the fixture script unless its output is current; the reason to skip
+// when it cannot run.
 const std::string& make_fixtures() {
   static const std::string skip = [] {
     if (!test::python_available()) return std::string("no ") + test::kPython;
     const auto probe = test::run(std::string(test::kPython) + " -c 'import torch, onnx'");
     if (probe.status != 0) return std::string("torch / onnx are not importable: ") + probe.output;
-    const auto r = test::run(std::string(test::kPython) + " " +
-                             test::quote(test::source_dir() + "/tools/make_onnx_fixtures.py") +
-                             " " + test::quote(fixture_dir()));
+    test::make_dir(fixture_dir());
+    test::FileLock lock(fixture_dir() + ".lock");
+    const std::string script = test::source_dir() + "/tools/make_onnx_fixtures.py";
+    if (test::up_to_date(fixture_dir() + "/manifest.json", {script})) return std::string();
+    const auto r = test::run(std::string(test::kPython) + " " + test::quote(script) + " " +
+                             test::quote(fixture_dir()));
     EXPECT_EQ(r.status, 0) << r.output;
     return std::string();
   }();
