@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <random>
 
 #include "dome/models/models.hpp"
 #include "dome/weights/import_gpd.hpp"
@@ -112,6 +113,80 @@ TEST(ImportCli, ClassifyScoresFixtureImages) {
       quote(shared_dir() + "/fixtures/gpd-krylon/images_15ch.u8") + " --shape 64,60,60,15");
   EXPECT_EQ(bad2.status, 1) << bad2.output;
   EXPECT_NE(bad2.output.find("lenet-3"), std::string::npos) << bad2.output;
+}
+
+}  // namespace
+}  // namespace dome
+
+namespace dome {
+namespace {
+
+// Writes N random HWC images and the NCHW tensor they stand for.
+Tensor random_images(const std::string& path, int n, int c, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::string raw(static_cast<size_t>(n) * 60 * 60 * c, '\0');
+  for (auto& b : raw) b = static_cast<char>(rng() & 0xff);
+  test::spit(path, raw);
+  return test::images_to_nchw(raw, n, c);
+}
+
+Tensor run_direct(const WeightFile& w, const Tensor& x) {
+  Network net(w.model, w.tensors);
+  Tensor out;
+  net.run(x, out);
+  return out;
+}
+
+std::vector<nlohmann::json> json_lines(const std::string& text) {
+  std::vector<nlohmann::json> v;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) v.push_back(nlohmann::json::parse(line));
+  return v;
+}
+
+TEST(ClassifyCli, ScoresEqualTheNetworkOnHwcImages) {
+  // 300 images: more than one 256-image chunk.
+  const std::string images = test::data_dir() + "/classify-4ch.u8";
+  const Tensor x = random_images(images, 300, 4, test::test_seed());
+  const std::string weights = test::data_dir() + "/classify-4ch.dwt";
+  const WeightFile w = random_weights(models::by_name("lenet-4-relu"), 11);
+  w.write(weights);
+  const Tensor want = run_direct(w, x);
+  const auto r = test::run(quote(cli()) + " classify --weights " + quote(weights) + " --images " +
+                           quote(images) + " --shape 300,60,60,4 --threads 2");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto lines = json_lines(r.output);
+  ASSERT_EQ(lines.size(), 300u);
+  for (int i = 0; i < 300; ++i) {
+    EXPECT_EQ(lines[i]["index"], i);
+    // Bit-identical whatever the batching: the same float logits.
+    EXPECT_EQ(lines[i]["score"].get<double>(),
+              static_cast<double>(want.item(i)[1]) - static_cast<double>(want.item(i)[0]));
+  }
+  const auto bad = test::run(quote(cli()) + " classify --weights " + quote(weights) + " --images " +
+                             quote(images) + " --shape 300,60,60");
+  EXPECT_EQ(bad.status, 1) << bad.output;
+}
+
+TEST(ClassifyCli, ProposalNetPrintsEveryOrientation) {
+  const std::string images = test::data_dir() + "/classify-psn.u8";
+  const Tensor x = random_images(images, 5, 3, test::test_seed() + 1);
+  const std::string weights = test::data_dir() + "/classify-psn.dwt";
+  const WeightFile w = random_weights(models::by_name("psn-196"), 12);
+  w.write(weights);
+  const Tensor want = run_direct(w, x);
+  const auto r = test::run(quote(cli()) + " classify --weights " + quote(weights) + " --images " +
+                           quote(images) + " --shape 5,60,60,3 --threads 1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto lines = json_lines(r.output);
+  ASSERT_EQ(lines.size(), 5u);
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_EQ(lines[i]["probability"].size(), 196u);
+    EXPECT_FALSE(lines[i].contains("score"));
+    for (int k = 0; k < 196; k += 39)
+      EXPECT_EQ(lines[i]["probability"][k].get<float>(), want.item(i)[k]) << i << " " << k;
+  }
 }
 
 }  // namespace
