@@ -97,14 +97,9 @@ TEST(CaffeImport, RefusesUnsupportedAndHostileFiles) {
   for (const auto& h : hostile) {
     const std::string name = h["name"];
     SCOPED_TRACE(name);
-    try {
-      import::import_caffe(stem(name) + ".prototxt", stem(name) + ".caffemodel");
-      ADD_FAILURE() << "imported";
-    } catch (const Error& e) {
-      for (const auto& want : h["expect"])
-        EXPECT_NE(std::string(e.what()).find(want.get<std::string>()), std::string::npos)
-            << "'" << want.get<std::string>() << "' missing from: " << e.what();
-    }
+    test::expect_refusal(
+        [&] { import::import_caffe(stem(name) + ".prototxt", stem(name) + ".caffemodel"); },
+        test::strings(h["expect"]));
   }
   // Truncated caffemodels and a wrong model.
   const std::string text = test::slurp(stem("lenet3relu") + ".prototxt");
@@ -114,12 +109,7 @@ TEST(CaffeImport, RefusesUnsupportedAndHostileFiles) {
         << cut;
   import::ImportOptions o;
   o.model = "lenet-3";
-  try {
-    import::import_caffe_bytes(text, bytes, o, "net", {});
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("relu_c1"), std::string::npos) << e.what();
-  }
+  test::expect_refusal([&] { import::import_caffe_bytes(text, bytes, o, "net", {}); }, {"relu_c1"});
 }
 
 TEST(CaffeImport, Cli) {

@@ -94,12 +94,8 @@ void check_reproduces_gpd(const std::string& real_dir, int seed, int channels,
 
 TEST(GpdImport, MissingFileIsNamed) {
   DOME_REQUIRE_SHARED("data/gpd/lenet-15channels/conv1_weights.bin");
-  try {
-    import::import_gpd(shared_dir() + "/data/gpd/lenet-15channels");
-    FAIL() << "import of a folder without ip1_weights.bin succeeded";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("ip1_weights.bin"), std::string::npos) << e.what();
-  }
+  test::expect_refusal([] { import::import_gpd(shared_dir() + "/data/gpd/lenet-15channels"); },
+                       {"ip1_weights.bin", "lenet-15channels"});
 }
 
 TEST(GpdImport, Reproduces15ChannelScores) {
@@ -160,12 +156,8 @@ TEST(GpdImport, TransposesFollowGpdLayout) {
 TEST(GpdImport, WrongSizesAndModelsAreRefused) {
   auto files = synthetic_folder(15);
   files["ip2_weights.bin"].resize(3996);
-  try {
-    import::import_gpd_files(files, {}, "dir", {});
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("ip2_weights.bin"), std::string::npos) << e.what();
-  }
+  test::expect_refusal([&] { import::import_gpd_files(files, {}, "dir", {}); },
+                       {"ip2_weights.bin", "3996 bytes"});
   files = synthetic_folder(15);
   import::ImportOptions o;
   o.model = "lenet-3";

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "dome/engine/error.hpp"
 #include "dome/engine/network.hpp"
 #include "dome/engine/tensor.hpp"
 #include "test_util.hpp"
@@ -143,6 +144,23 @@ inline double max_output_error(const ModelDesc& model, const std::map<std::strin
   for (size_t i = 0; i < want.size(); ++i)
     worst = std::max(worst, std::fabs(static_cast<double>(got[i]) - want[i]));
   return worst;
+}
+
+// Calls f, which must throw dome::Error whose message contains every word.
+template <typename F>
+void expect_refusal(F&& f, const std::vector<std::string>& words) {
+  try {
+    f();
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    for (const auto& w : words)
+      EXPECT_NE(std::string(e.what()).find(w), std::string::npos)
+          << "'" << w << "' missing from: " << e.what();
+  }
+}
+
+inline std::vector<std::string> strings(const nlohmann::json& list) {
+  return list.get<std::vector<std::string>>();
 }
 
 }  // namespace dome::test

@@ -78,14 +78,8 @@ TEST(OnnxImport, RefusesHostileAndUnsupportedFiles) {
   for (const auto& h : hostile) {
     const std::string file = h["file"];
     SCOPED_TRACE(file);
-    try {
-      import::import_onnx(fixture_dir() + "/" + file);
-      ADD_FAILURE() << "imported";
-    } catch (const Error& e) {
-      for (const auto& want : h["expect"])
-        EXPECT_NE(std::string(e.what()).find(want.get<std::string>()), std::string::npos)
-            << "'" << want.get<std::string>() << "' missing from: " << e.what();
-    }
+    test::expect_refusal([&] { import::import_onnx(fixture_dir() + "/" + file); },
+                         test::strings(h["expect"]));
   }
 }
 
@@ -96,14 +90,11 @@ TEST(OnnxImport, RefusesTruncatedFilesAndModelMismatch) {
     EXPECT_THROW(import::import_onnx_bytes(bytes.substr(0, cut), {}, "cut", {}), Error) << cut;
   import::ImportOptions o;
   o.model = "lenet-15-relu";  // the file has no ReLU after its convolutions
-  try {
-    import::import_onnx_bytes(bytes, o, "f.onnx", {});
-    FAIL();
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("lenet-15-relu"), std::string::npos) << e.what();
-  }
+  test::expect_refusal([&] { import::import_onnx_bytes(bytes, o, "f.onnx", {}); },
+                       {"lenet-15-relu"});
   // A proposal net without the user's word on its orientation table.
-  EXPECT_THROW(import::import_onnx(fixture_dir() + "/psn196_opset13.onnx"), Error);
+  test::expect_refusal([&] { import::import_onnx(fixture_dir() + "/psn196_opset13.onnx"); },
+                       {"--orientations dome"});
 }
 
 TEST(OnnxImport, CliWritesAFileDomeCanRun) {

@@ -153,14 +153,8 @@ TEST(OpenvinoImport, RefusesUnsupportedAndHostileFiles) {
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
-    try {
-      import::import_openvino_bytes(c.xml, c.bin, {}, "ir.xml", {});
-      ADD_FAILURE() << "imported";
-    } catch (const Error& e) {
-      for (const auto& want : c.expect)
-        EXPECT_NE(std::string(e.what()).find(want), std::string::npos)
-            << "'" << want << "' missing from: " << e.what();
-    }
+    test::expect_refusal([&] { import::import_openvino_bytes(c.xml, c.bin, {}, "ir.xml", {}); },
+                         c.expect);
   }
   import::ImportOptions o;
   o.model = "lenet-12";  // the file has ReLUs after its convolutions
