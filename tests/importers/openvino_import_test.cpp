@@ -163,3 +163,94 @@ TEST(OpenvinoImport, RefusesUnsupportedAndHostileFiles) {
 
 }  // namespace
 }  // namespace dome
+
+namespace dome {
+namespace {
+
+// An IR of a LeNet written here (no ../shared needed): IR v2 attribute names
+// (kernel-x, stride-x, ...) or v4 ones (kernel="5,5", strides, pads_begin),
+// optional ReLU after the convolutions, a SoftMax head; blobs packed in
+// tensor order. Returns the XML and fills `bin` from `w`.
+std::string make_ir(const WeightFile& w, int channels, bool relu, int version, std::string& bin) {
+  std::string layers, edges;
+  int id = 0;
+  auto dims = [](const Shape& s) {
+    std::string out = "<dim>1</dim>";
+    for (int d : s) out += "<dim>" + std::to_string(d) + "</dim>";
+    return out;
+  };
+  Shape cur = {channels, 60, 60};
+  auto add = [&](const std::string& name, const std::string& type, const std::string& data,
+                 const Shape& out, const std::vector<std::string>& blobs) {
+    std::string l = "<layer id=\"" + std::to_string(id) + "\" name=\"" + name +
+                    "\" precision=\"FP32\" type=\"" + type + "\">";
+    if (!data.empty()) l += "<data " + data + "/>";
+    if (id > 0) l += "<input><port id=\"0\">" + dims(cur) + "</port></input>";
+    l += "<output><port id=\"1\">" + dims(out) + "</port></output>";
+    if (!blobs.empty()) {
+      l += "<blobs>";
+      const char* kinds[] = {"weights", "biases"};
+      for (size_t k = 0; k < blobs.size(); ++k) {
+        const Tensor& t = w.tensors.at(blobs[k]);
+        l += std::string("<") + kinds[k] + " offset=\"" + std::to_string(bin.size()) +
+             "\" size=\"" + std::to_string(t.size() * 4) + "\"/>";
+        bin.append(reinterpret_cast<const char*>(t.data()), t.size() * 4);
+      }
+      l += "</blobs>";
+    }
+    layers += l + "</layer>\n";
+    if (id > 0)
+      edges += "<edge from-layer=\"" + std::to_string(id - 1) + "\" from-port=\"1\" to-layer=\"" +
+               std::to_string(id) + "\" to-port=\"0\"/>\n";
+    ++id;
+    cur = out;
+  };
+  const bool v2 = version == 2;
+  const std::string conv =
+      v2 ? "kernel-x=\"5\" kernel-y=\"5\" stride-x=\"1\" stride-y=\"1\" pad-x=\"0\" pad-y=\"0\" "
+           "dilation-x=\"1\" dilation-y=\"1\" group=\"1\" stride=\"1,1,1,1\""
+         : "kernel=\"5,5\" strides=\"1,1\" pads_begin=\"0,0\" pads_end=\"0,0\" "
+           "dilations=\"1,1\" group=\"1\"";
+  const std::string pool =
+      v2 ? "kernel-x=\"2\" kernel-y=\"2\" stride-x=\"2\" stride-y=\"2\" pad-x=\"0\" pad-y=\"0\" "
+           "pool-method=\"max\" rounding_type=\"ceil\""
+         : "kernel=\"2,2\" strides=\"2,2\" pads_begin=\"0,0\" pads_end=\"0,0\" "
+           "pool-method=\"max\" rounding_type=\"floor\" exclude-pad=\"true\"";
+  add("data", "Input", "", cur, {});
+  add("conv1", "Convolution", conv + " output=\"20\"", {20, 56, 56},
+      {"conv1.weight", "conv1.bias"});
+  if (relu) add("relu_c1", "ReLU", "", cur, {});
+  add("pool1", "Pooling", pool, {20, 28, 28}, {});
+  add("conv2", "Convolution", conv + " output=\"50\"", {50, 24, 24},
+      {"conv2.weight", "conv2.bias"});
+  if (relu) add("relu_c2", "ReLU", "", cur, {});
+  add("pool2", "Pooling", pool, {50, 12, 12}, {});
+  if (!v2) add("flatten", "Reshape", "dim=\"-1,7200\"", {7200}, {});
+  add("ip1", "FullyConnected", "out-size=\"500\"", {500}, {"fc1.weight", "fc1.bias"});
+  add("relu1", "ReLU", v2 ? "negative_slope=\"0.0\"" : "", cur, {});
+  add("ip2", "FullyConnected", "out-size=\"2\"", {2}, {"fc2.weight", "fc2.bias"});
+  add("prob", "SoftMax", "axis=\"1\"", {2}, {});
+  return "<?xml version=\"1.0\" ?>\n<net batch=\"1\" name=\"test\" version=\"" +
+         std::to_string(version) + "\">\n<layers>\n" + layers + "</layers>\n<edges>\n" + edges +
+         "</edges>\n</net>\n";
+}
+
+TEST(OpenvinoImport, GeneratedIrV2AndV4) {
+  for (int version : {2, 4})
+    for (int channels : {3, 12})
+      for (bool relu : {false, true}) {
+        const std::string name = "lenet-" + std::to_string(channels) + (relu ? "-relu" : "");
+        SCOPED_TRACE(name + " IR v" + std::to_string(version));
+        const WeightFile known = random_weights(models::by_name(name), 77 + channels);
+        std::string bin;
+        const std::string xml = make_ir(known, channels, relu, version, bin);
+        const WeightFile w = import::import_openvino_bytes(xml, bin, {}, "gen.xml", {});
+        EXPECT_EQ(w.model.name, name);
+        ASSERT_EQ(w.metadata["source"]["dropped_layers"][0]["name"], "prob");
+        for (const auto& [t, want] : known.tensors)
+          EXPECT_EQ(std::memcmp(w.tensors.at(t).data(), want.data(), want.size() * 4), 0) << t;
+      }
+}
+
+}  // namespace
+}  // namespace dome
