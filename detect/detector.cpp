@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <mutex>
 #include <random>
 
@@ -10,6 +11,8 @@
 #include "dome/detect/preprocess.hpp"
 #include "dome/detect/quarter_dome.hpp"
 #include "dome/detect/selection.hpp"
+#include "dome/encoders/cloud.hpp"
+#include "dome/encoders/grasp_image.hpp"
 #include "dome/engine/error.hpp"
 #include "dome/engine/network.hpp"
 #include "dome/engine/thread_pool.hpp"
@@ -73,6 +76,7 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 struct Detector::Impl {
   DetectorConfig config;
   std::unique_ptr<LoadedNet> classifier, proposal;
+  std::unique_ptr<GraspImageEncoder> encoder;  // for the classifier's images
 
   Detection run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
                     const ProgressFn& progress) const;
@@ -104,6 +108,10 @@ Detector::Detector(DetectorConfig config) : impl_(std::make_unique<Impl>()) {
       throw Error(
           "classifier weights '" + c.classifier_weights +
           "': the gpd pipeline needs a 15-, 12- or 3-channel classifier, the file is lenet-4");
+    ImageGeometry image = c.image;
+    image.num_channels = ch;
+    impl_->encoder =
+        std::make_unique<GraspImageEncoder>(grasp_image_kind_from_channels(ch), image, c.hand);
   }
   if (impl_->proposal) {
     if (c.pipeline != Pipeline::QuarterDome)
@@ -174,8 +182,8 @@ Detection Detector::detect(const ProcessedCloud& cloud, const ProgressFn& progre
   return d;
 }
 
-void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& /*cloud*/,
-                              Timings& t, const ProgressFn& progress) const {
+void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& cloud, Timings& t,
+                              const ProgressFn& progress) const {
   const std::string name = classifier_name();
   if (!classifier) {
     StageTimer st(t, "classify", progress);
@@ -187,8 +195,48 @@ void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& 
     }
     return;
   }
-  throw Error(
-      "classifying with a weight file needs the grasp-image encoders (encoders/), not yet built");
+  if (grasps.empty()) return;
+  // The grasp images (encoders/) and the classifier, a chunk of candidates
+  // at a time so memory stays bounded (a 15-channel image is 216 kB).
+  const int n = static_cast<int>(grasps.size()), ch = encoder->channels(),
+            size = encoder->image_size();
+  std::unique_ptr<EncoderCloud> ecloud;
+  {
+    StageTimer st(t, "encode", progress);
+    const auto cols = static_cast<Eigen::Index>(cloud.size());
+    Eigen::Matrix3Xf pts(3, cols), nrm(3, cols);
+    for (Eigen::Index i = 0; i < cols; ++i) {
+      pts.col(i) = cloud.points[static_cast<size_t>(i)];
+      nrm.col(i) = cloud.normals[static_cast<size_t>(i)];
+    }
+    ecloud = std::make_unique<EncoderCloud>(pts, nrm, cloud.cameras);
+  }
+  ThreadPool pool(config.num_threads);
+  auto net = classifier->pool->acquire();
+  Tensor out, chunk;
+  std::vector<HandFrame> frames;
+  constexpr int kBatch = 128;  // results do not depend on it
+  for (int b = 0; b < n; b += kBatch) {
+    const int m = std::min(kBatch, n - b);
+    {
+      StageTimer st(t, "encode", progress);
+      frames.clear();
+      for (int i = 0; i < m; ++i) frames.push_back(grasps[static_cast<size_t>(b + i)].hand);
+      chunk.resize({m, ch, size, size});
+      encoder->encode(*ecloud, frames, chunk, pool);
+    }
+    StageTimer st(t, "classify", progress);
+    net->run(chunk, out);
+    for (int i = 0; i < m; ++i) {
+      Grasp& g = grasps[static_cast<size_t>(b + i)];
+      // GPD's score is logit[1] - logit[0]; its softmax probability is the
+      // logistic of that difference.
+      g.raw_score = out[static_cast<size_t>(i) * 2 + 1] - out[static_cast<size_t>(i) * 2];
+      g.score = 1.0 / (1.0 + std::exp(-g.raw_score));
+      g.weights = name;
+    }
+  }
+  classifier->pool->release(std::move(net));
 }
 
 Detection Detector::Impl::run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
