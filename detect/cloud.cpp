@@ -4,12 +4,12 @@
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
-#include <pcl/kdtree/kdtree_flann.h>
 
 #include <algorithm>
 #include <fstream>
 
 #include "dome/detect/cloud_header.hpp"
+#include "dome/detect/grid_index.hpp"
 #include "dome/engine/error.hpp"
 
 namespace dome::detect {
@@ -86,19 +86,14 @@ InputCloud load_cloud(const std::string& path) {
 }
 
 struct ProcessedCloud::Index {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr xyz{new pcl::PointCloud<pcl::PointXYZ>};
-  // Unsorted results: callers that need an order sort themselves, and
-  // FLANN's unsorted order is still deterministic for a given tree.
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree{false};
+  GridIndex grid;
 };
 
 void ProcessedCloud::build_index() {
   auto idx = std::make_shared<Index>();
-  idx->xyz->points.reserve(points.size());
-  for (const auto& p : points) idx->xyz->points.emplace_back(p.x(), p.y(), p.z());
-  idx->xyz->width = static_cast<uint32_t>(points.size());
-  idx->xyz->height = 1;
-  if (!points.empty()) idx->tree.setInputCloud(idx->xyz);
+  // 1 cm cells: a hand-sized query (0.11 m) reads ~500 contiguous runs, a
+  // local-frame query (0.01 m) nine.
+  idx->grid = GridIndex(points, 0.01);
   index = idx;
 }
 
@@ -108,8 +103,7 @@ void ProcessedCloud::radius_search(const Eigen::Vector3f& p, double radius,
   indices.clear();
   sq_distances.clear();
   if (!index || points.empty()) return;
-  pcl::PointXYZ q(p.x(), p.y(), p.z());
-  index->tree.radiusSearch(q, radius, indices, sq_distances);
+  index->grid.radius_search(p, radius, indices, sq_distances);
 }
 
 ProcessedCloud make_processed(std::vector<Eigen::Vector3f> points,

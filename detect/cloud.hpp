@@ -26,8 +26,8 @@ struct InputCloud {
 InputCloud load_cloud(const std::string& path);
 
 // The preprocessed cloud: finite points with unit normals oriented toward
-// the camera(s), plus a kd-tree for radius searches (thread safe for
-// concurrent queries).
+// the camera(s), plus a grid index for radius searches (immutable, so
+// thread safe for concurrent queries).
 struct ProcessedCloud {
   std::vector<Eigen::Vector3f> points;
   std::vector<Eigen::Vector3f> normals;

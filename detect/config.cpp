@@ -45,6 +45,8 @@ void DetectorConfig::validate() const {
   check_box(workspace_grasps, "workspace_grasps");
   check(!voxelize || (voxel_size > 0 && voxel_size < 1), "voxel_size must be in (0, 1) m");
   check(normals_radius > 0 && normals_radius < 1, "normals_radius must be in (0, 1) m");
+  check(normals_subsample >= 0 && normals_subsample < normals_radius,
+        "normals_subsample must be in [0, normals_radius)");
   check(outlier_neighbors > 0 && outlier_std_ratio > 0, "outlier parameters must be positive");
   check(num_samples > 0 && num_samples <= 1000000, "num_samples must be in 1..1000000");
   check(num_threads >= 0 && num_threads <= 1024, "num_threads must be in 0..1024 (0: all cores)");

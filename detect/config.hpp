@@ -41,6 +41,9 @@ struct DetectorConfig {
   int outlier_neighbors = 50;      // statistical outlier removal: neighbours
   double outlier_std_ratio = 1.0;  // and the standard-deviation multiplier
   double normals_radius = 0.03;
+  // Plane fits over the centroids of cells this size (0: over every point,
+  // like PCL); see detect/normals.hpp.
+  double normals_subsample = 0.006;
   bool use_cloud_normals = false;  // keep normals given in the file instead of estimating
 
   // --- sampling and threads

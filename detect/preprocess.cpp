@@ -31,7 +31,7 @@ ProcessedCloud preprocess(const InputCloud& input, const DetectorConfig& config,
   const bool keep_normals = config.use_cloud_normals && input.has_normals;
   Cloud::Ptr cloud(new Cloud);
   {
-    StageTimer t(timings, "crop", progress);
+    StageTimer t(timings, "workspace", progress);
     cloud->points.reserve(input.cloud.size());
     for (const auto& p : input.cloud.points) {
       if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
@@ -87,7 +87,7 @@ ProcessedCloud preprocess(const InputCloud& input, const DetectorConfig& config,
       pts.reserve(cloud->size());
       for (const auto& p : cloud->points) pts.emplace_back(p.x, p.y, p.z);
       ThreadPool pool(config.num_threads);
-      est = estimate_normals(pts, config.normals_radius, pool);
+      est = estimate_normals(pts, config.normals_radius, pool, config.normals_subsample);
     }
     for (size_t i = 0; i < cloud->size(); ++i) {
       const auto& p = cloud->points[i];

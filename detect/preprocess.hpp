@@ -11,8 +11,8 @@
 
 namespace dome::detect {
 
-// Stages recorded in `timings`: "crop", "voxelize", "outliers", "normals".
-// Throws dome::Error if no point is left after cropping.
+// Stages recorded in `timings`: "workspace" (NaN removal and crop), "voxelize", "outliers",
+// "normals". Throws dome::Error if no point is left after cropping.
 ProcessedCloud preprocess(const InputCloud& input, const DetectorConfig& config, Timings& timings,
                           const ProgressFn& progress = {});
 
