@@ -13,6 +13,7 @@
 #include "dome/detect/selection.hpp"
 #include "dome/encoders/cloud.hpp"
 #include "dome/encoders/grasp_image.hpp"
+#include "dome/encoders/proposal_maps.hpp"
 #include "dome/engine/error.hpp"
 #include "dome/engine/network.hpp"
 #include "dome/engine/thread_pool.hpp"
@@ -84,6 +85,9 @@ struct Detector::Impl {
   void classify(std::vector<Grasp>& grasps, const ProcessedCloud& cloud, Timings& t,
                 const ProgressFn& progress) const;
   std::string classifier_name() const { return classifier ? classifier->name : "antipodal"; }
+  void propose_with_network(const ProcessedCloud& cloud, const std::vector<int>& samples,
+                            std::vector<float>& scores, Detection& d, ThreadPool& pool,
+                            const ProgressFn& progress) const;
 };
 
 Detector::Detector(DetectorConfig config) : impl_(std::make_unique<Impl>()) {
@@ -239,6 +243,76 @@ void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& 
   classifier->pool->release(std::move(net));
 }
 
+void Detector::Impl::propose_with_network(const ProcessedCloud& cloud,
+                                          const std::vector<int>& samples,
+                                          std::vector<float>& scores, Detection& d,
+                                          ThreadPool& pool, const ProgressFn& progress) const {
+  // The three-view height maps are built in the camera frame (SPEC section
+  // 4). Their parameters come from the weight file when it records them (so
+  // inference sees what training saw); otherwise the defaults, centred on
+  // the cloud.
+  const Eigen::Matrix3d Rt = config.camera_rotation.transpose();
+  const Eigen::Vector3d eye = config.camera_positions[0];
+  const auto cols = static_cast<Eigen::Index>(cloud.size());
+  Eigen::Matrix3Xf cam(3, cols);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (Eigen::Index i = 0; i < cols; ++i) {
+    const Eigen::Vector3d c = Rt * (cloud.points[static_cast<size_t>(i)].cast<double>() - eye);
+    cam.col(i) = c.cast<float>();
+    centroid += c;
+  }
+  centroid /= static_cast<double>(std::max<Eigen::Index>(1, cols));
+  ProposalEncoderParams params;
+  std::string source = "weights";
+  if (proposal->metadata.contains("encoder")) {
+    params = ProposalEncoderParams::from_json(proposal->metadata["encoder"]);
+  } else {
+    params.point_of_interest = centroid;
+    source = "default, centred on the cloud (the weight file records no encoder parameters)";
+  }
+  const Shape in = proposal->pool->prototype().input_shape();
+  if (in.size() != 3 || in[0] != 3 || in[1] != params.crop_size || in[2] != params.crop_size)
+    throw Error("proposal weights '" + proposal->path + "': the net takes " + shape_to_string(in) +
+                " but the encoder crops are 3 x " + std::to_string(params.crop_size) + "^2");
+  d.metadata["proposal_encoder"] = params.to_json();
+  d.metadata["proposal_encoder_source"] = source;
+  std::unique_ptr<ThreeViewMaps> maps;
+  {
+    StageTimer st(d.timings, "maps", progress);
+    maps = std::make_unique<ThreeViewMaps>(params, cam);
+  }
+  const int n = static_cast<int>(samples.size()), no = models::kProposalOutputs;
+  auto net = proposal->pool->acquire();
+  Tensor crops, out;
+  std::vector<Eigen::Vector3d> pts;
+  constexpr int kBatch = 128;  // results do not depend on it
+  size_t outside = 0;
+  for (int b = 0; b < n; b += kBatch) {
+    const int m = std::min(kBatch, n - b);
+    CropStats cs;
+    {
+      StageTimer st(d.timings, "crop", progress);
+      pts.clear();
+      for (int i = 0; i < m; ++i)
+        pts.push_back(cam.col(samples[static_cast<size_t>(b + i)]).cast<double>());
+      crops.resize({m, 3, params.crop_size, params.crop_size});
+      cs = maps->crop(pts, crops, pool);
+    }
+    StageTimer st(d.timings, "proposal", progress);
+    net->run(crops, out);
+    for (int i = 0; i < m; ++i) {
+      const bool off =
+          cs.flags.size() == static_cast<size_t>(m) && cs.flags[static_cast<size_t>(i)];
+      outside += off;
+      for (int o = 0; o < no; ++o)
+        scores[static_cast<size_t>(b + i) * no + static_cast<size_t>(o)] =
+            off ? -1.f : out[static_cast<size_t>(i) * no + static_cast<size_t>(o)];
+    }
+  }
+  proposal->pool->release(std::move(net));
+  d.metadata["samples_outside_proposal_cube"] = outside;
+}
+
 Detection Detector::Impl::run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
                                   const ProgressFn& progress) const {
   Detection d;
@@ -286,7 +360,7 @@ Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
   const int n_or = static_cast<int>(orientations.size());
   std::vector<float> scores(samples.size() * orientations.size(), 0.f);
   if (proposal) {
-    throw Error("proposal weights need the height-map encoders (encoders/), not yet built");
+    propose_with_network(cloud, samples, scores, d, pool, progress);
   } else {
     StageTimer t(d.timings, "proposal", progress);
     pool.parallel_for(static_cast<int>(samples.size()), [&](int i, int) {
@@ -301,7 +375,7 @@ Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
     StageTimer t(d.timings, "top_k", progress);
     for (size_t i = 0; i < samples.size(); ++i)
       for (int o : top_k(scores.data() + i * orientations.size(), n_or, config.qd_top_k))
-        if (scores[i * orientations.size() + static_cast<size_t>(o)] >= 0 || proposal)
+        if (scores[i * orientations.size() + static_cast<size_t>(o)] >= 0)
           kept.emplace_back(static_cast<int>(i), o);
     if (kept.size() > static_cast<size_t>(config.qd_subsample)) {
       std::mt19937_64 rng(config.seed ^ 0x5155415254455244ull);

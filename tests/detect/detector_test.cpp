@@ -8,8 +8,10 @@
 #include "dome/detect/grasp_io.hpp"
 #include "dome/detect/preprocess.hpp"
 #include "dome/engine/error.hpp"
+#include "dome/models/models.hpp"
 #include "dome/sim/depth_camera.hpp"
 #include "dome/sim/scene.hpp"
+#include "dome/weights/weight_file.hpp"
 #include "test_util.hpp"
 
 namespace dome::detect {
@@ -217,6 +219,62 @@ TEST(CloudIo, ReadsAsciiPcdAndPlyWithAndWithoutNormals) {
   EXPECT_EQ(b.cloud.size(), 2u);
   EXPECT_TRUE(b.has_normals);
   EXPECT_FLOAT_EQ(b.cloud[1].normal_z, -1.f);
+}
+
+}  // namespace
+}  // namespace dome::detect
+
+namespace dome::detect {
+namespace {
+
+// Random (untrained) weights plug into both pipelines; the output says so,
+// and results stay identical across thread counts.
+TEST(Detector, UntrainedNetworksPlugInAndAreMarked) {
+  const std::string dir = test::data_dir();
+  random_weights(models::lenet(15, false), 1).write(dir + "/l15.dome");
+  random_weights(models::lenet(3, false), 1).write(dir + "/l3.dome");
+  random_weights(models::lenet(4, false), 1).write(dir + "/l4.dome");
+  random_weights(models::psn196(false), 1).write(dir + "/psn.dome");
+  Scene s = tabletop(9);
+  s.cfg.num_samples = 40;
+  s.cfg.classifier_weights = dir + "/l3.dome";
+  const Detection g = Detector(s.cfg).detect(s.input);
+  ASSERT_FALSE(g.grasps.empty());
+  EXPECT_EQ(g.metadata["classifier_trained"], false);
+  EXPECT_NE(g.metadata["notes"].get<std::string>().find("UNTRAINED"), std::string::npos);
+  EXPECT_NE(g.grasps[0].weights.find("(untrained)"), std::string::npos);
+  s.cfg.pipeline = Pipeline::QuarterDome;
+  s.cfg.classifier_weights = dir + "/l4.dome";
+  s.cfg.proposal_weights = dir + "/psn.dome";
+  s.cfg.num_threads = 1;
+  const Detection q1 = Detector(s.cfg).detect(s.input);
+  s.cfg.num_threads = 2;
+  const Detection q2 = Detector(s.cfg).detect(s.input);
+  ASSERT_FALSE(q1.grasps.empty());
+  EXPECT_EQ(q1.metadata["proposal_trained"], false);
+  expect_same(q1, q2);
+  {
+    // Concurrent calls share one detector and its networks' packed weights.
+    const Detector shared(s.cfg);
+    std::vector<Detection> par(3);
+    std::vector<std::thread> threads;
+    for (size_t t = 0; t < par.size(); ++t)
+      threads.emplace_back([&, t] { par[t] = shared.detect(s.input); });
+    for (auto& t : threads) t.join();
+    for (const auto& d : par) expect_same(d, q1);
+  }
+  for (const auto& gr : q1.grasps) {
+    EXPECT_GE(gr.score, 0);
+    EXPECT_LE(gr.score, 1);
+    EXPECT_EQ(gr.pipeline, "qd");
+  }
+  // Wrong model for the pipeline: a clear error.
+  s.cfg.classifier_weights = dir + "/l15.dome";
+  EXPECT_THROW(Detector{s.cfg}, Error);
+  s.cfg.pipeline = Pipeline::Gpd;
+  s.cfg.classifier_weights = dir + "/l4.dome";
+  s.cfg.proposal_weights.clear();
+  EXPECT_THROW(Detector{s.cfg}, Error);
 }
 
 }  // namespace

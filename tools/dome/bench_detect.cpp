@@ -20,10 +20,6 @@
 namespace dome::cli {
 namespace {
 
-// The proposal net needs the encoders' height-map crops; until they are in,
-// the quarter-dome rows use antipodal proposals.
-constexpr bool kProposalNetSupported = false;
-
 std::string shared_dir() {
   const char* env = std::getenv("DOME_SHARED_DIR");
   return env ? env : "../shared";
@@ -192,7 +188,7 @@ void run_detect(const BenchOptions& options, const BenchEmit& emit) {
       // 300) and untrained networks in both stages.
       cfg.pipeline = detect::Pipeline::QuarterDome;
       cfg.classifier_weights = l4;
-      cfg.proposal_weights = kProposalNetSupported ? psn : "";
+      cfg.proposal_weights = psn;
       const detect::Detector det(cfg);
       detect::Detection d;
       auto m = stage_medians(det, in, repeats, &d);
