@@ -3,6 +3,8 @@
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 
 #include "dome/detect/grasp_io.hpp"
 #include "test_util.hpp"
@@ -36,6 +38,38 @@ TEST(Cli, DetectOnKrylonWithBothPipelines) {
     EXPECT_TRUE(test::file_exists(png));
     EXPECT_TRUE(test::file_exists(csv));
   }
+}
+
+TEST(Cli, DetectOnKrylonWithWeightFilesAndAGpdConfig) {
+  DOME_REQUIRE_SHARED("data/gpd/krylon.pcd");
+  const std::string cloud = test::shared_dir() + "/data/gpd/krylon.pcd", dir = test::data_dir();
+  ASSERT_EQ(run("random-weights --model lenet-15 -o " + dir + "/cli_l15.dome"), 0);
+  ASSERT_EQ(run("random-weights --model lenet-4 -o " + dir + "/cli_l4.dome"), 0);
+  ASSERT_EQ(run("random-weights --model psn-196 -o " + dir + "/cli_psn.dome"), 0);
+  std::ofstream(dir + "/gpd.cfg")
+      << "# a GPD configuration\ncamera_position = 0 0 0\nnum_samples = 60\n"
+         "num_threads = 2\nworkspace = -1 1 -1 1 -1 1\nplot_normals = 0\n"
+         "num_selected = 7\nunknown_key = 3\n";
+  const std::string json = dir + "/krylon_w.json";
+  ASSERT_EQ(run("detect " + cloud + " --config " + dir + "/gpd.cfg --weights " + dir +
+                "/cli_l15.dome --json " + json),
+            0);
+  Detection d = read_json(json);
+  EXPECT_EQ(d.grasps.size(), 7u);  // num_selected from the .cfg
+  EXPECT_EQ(d.metadata["samples"], 60);
+  EXPECT_EQ(d.metadata["classifier_trained"], false);
+  std::ifstream log(dir + "/cli.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("unknown_key"), std::string::npos);  // warned, not fatal
+  EXPECT_NE(text.find("encode"), std::string::npos);       // stage timings printed
+  ASSERT_EQ(run("detect " + cloud + " --pipeline qd --samples 100 --weights " + dir +
+                "/cli_l4.dome --proposal-weights " + dir + "/cli_psn.dome --json " + json),
+            0);
+  d = read_json(json);
+  EXPECT_FALSE(d.grasps.empty());
+  EXPECT_EQ(d.metadata["proposal_trained"], false);
+  // A 15-channel classifier in the quarter-dome pipeline is refused.
+  EXPECT_EQ(run("detect " + cloud + " --pipeline qd --weights " + dir + "/cli_l15.dome"), 1);
 }
 
 TEST(Cli, BadInputExitsWithOne) {
