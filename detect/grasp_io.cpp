@@ -156,8 +156,10 @@ std::string detection_to_csv(const Detection& d) {
     os << ',' << q.w() << ',' << q.x() << ',' << q.y() << ',' << q.z();
     for (const Eigen::Vector3d* v : {&a, &b, &h, &c, &s})
       os << ',' << v->x() << ',' << v->y() << ',' << v->z();
-    // Weights names are file paths: quote them for CSV.
-    os << ',' << g.pipeline << ",\"" << g.weights << "\"\n";
+    // Weights names are file paths: quote them for CSV (doubling quotes).
+    std::string w;
+    for (char ch : g.weights) w += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    os << ',' << g.pipeline << ",\"" << w << "\"\n";
   }
   return os.str();
 }
