@@ -27,7 +27,7 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search features filte
 # Files ending in _avx2.cpp / _avx512.cpp are the only ones compiled with
 # ISA flags; the rest of the library targets baseline x86-64 so one binary runs
 # everywhere and picks its kernels at run time (engine/isa.cpp).
-set(DOME_SOURCE_DIRS engine engine/kernels models weights encoders sim detect)
+set(DOME_SOURCE_DIRS engine engine/kernels models weights encoders sim detect train)
 set(DOME_SOURCES)
 foreach(dir ${DOME_SOURCE_DIRS})
   file(GLOB dir_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
