@@ -11,8 +11,7 @@ namespace dome::sim {
 
 SizeRange SizeRange::for_hand(const HandGeometry& hand, double max_aperture) {
   hand.validate();
-  const double aperture =
-      std::min(hand.hand_outer_diameter - 2 * hand.finger_width, max_aperture);
+  const double aperture = std::min(hand.hand_outer_diameter - 2 * hand.finger_width, max_aperture);
   SizeRange r;
   r.min_extent = aperture * 1.0 / 8.5;
   r.max_extent = aperture * 7.0 / 8.5;
@@ -34,9 +33,8 @@ TriangleMesh MeshObject::combined() const {
 Eigen::AlignedBox3f MeshObject::bounds() const { return combined().bounds(); }
 
 const std::vector<std::string>& object_families() {
-  static const std::vector<std::string> names = {"box",    "cylinder", "ellipsoid", "capsule",
-                                                 "cone",   "bottle",   "bowl",      "mug",
-                                                 "torus",  "union"};
+  static const std::vector<std::string> names = {
+      "box", "cylinder", "ellipsoid", "capsule", "cone", "bottle", "bowl", "mug", "torus", "union"};
   return names;
 }
 
@@ -142,7 +140,8 @@ TriangleMesh simple_primitive(Draw& d, double lo, double hi, int segments) {
 TriangleMesh make_lathe(const std::vector<Eigen::Vector2d>& p, int segments) {
   require(p.size() >= 3, "a lathe profile needs at least 3 points");
   require(segments >= 3 && segments <= 10000, "lathe segments must be in 3..10000");
-  require(p.front().x() == 0 && p.back().x() == 0, "a lathe profile must start and end on the axis");
+  require(p.front().x() == 0 && p.back().x() == 0,
+          "a lathe profile must start and end on the axis");
   for (size_t i = 1; i + 1 < p.size(); ++i)
     require(p[i].x() > 0 && p[i].allFinite(), "lathe profile radii must be positive inside");
   for (size_t i = 1; i < p.size(); ++i)
@@ -186,7 +185,8 @@ TriangleMesh make_torus(double R, double r, int segments, int tube_segments) {
   }
   auto v = [&](int s, int t) { return (s % segments) * tube_segments + (t % tube_segments); };
   for (int s = 0; s < segments; ++s)
-    for (int t = 0; t < tube_segments; ++t) quad(m, v(s, t), v(s + 1, t), v(s + 1, t + 1), v(s, t + 1));
+    for (int t = 0; t < tube_segments; ++t)
+      quad(m, v(s, t), v(s + 1, t), v(s + 1, t + 1), v(s, t + 1));
   orient_outward(m);
   return m;
 }
@@ -215,8 +215,8 @@ TriangleMesh make_arc_tube(double R, double r, double a0, double a1, int segment
   auto v = [&](int s, int t) { return s * tube_segments + (t % tube_segments); };
   for (int t = 0; t < tube_segments; ++t) {
     for (int s = 0; s < segments; ++s) quad(m, v(s, t), v(s + 1, t), v(s + 1, t + 1), v(s, t + 1));
-    m.triangles.emplace_back(c0, v(0, t + 1), v(0, t));
-    m.triangles.emplace_back(c0 + 1, v(segments, t), v(segments, t + 1));
+    m.triangles.emplace_back(c0, v(0, t), v(0, t + 1));
+    m.triangles.emplace_back(c0 + 1, v(segments, t + 1), v(segments, t));
   }
   orient_outward(m);
   return m;
@@ -224,10 +224,10 @@ TriangleMesh make_arc_tube(double R, double r, double a0, double a1, int segment
 
 namespace {
 
-std::vector<TriangleMesh> build(const std::string& family, Draw& d, double lo, double hi,
-                                int seg) {
+std::vector<TriangleMesh> build(const std::string& family, Draw& d, double lo, double hi, int seg) {
   using V = Eigen::Vector2d;
-  if (family == "box") return {make_box({d.uniform(lo, hi), d.uniform(lo, hi), d.uniform(lo, 2 * hi)})};
+  if (family == "box")
+    return {make_box({d.uniform(lo, hi), d.uniform(lo, hi), d.uniform(lo, 2 * hi)})};
   if (family == "cylinder")
     return {make_cylinder(d.uniform(lo, hi) / 2, d.uniform(lo, 2 * hi), seg)};
   if (family == "ellipsoid") {
@@ -252,7 +252,8 @@ std::vector<TriangleMesh> build(const std::string& family, Draw& d, double lo, d
     return {make_lathe(p, seg)};
   }
   if (family == "cone") {
-    const double r = d.uniform(std::max(lo, 0.3 * hi), hi) / 2, h = d.uniform(std::max(lo, 0.3 * hi), 1.5 * hi);
+    const double r = d.uniform(std::max(lo, 0.3 * hi), hi) / 2,
+                 h = d.uniform(std::max(lo, 0.3 * hi), 1.5 * hi);
     // A small flat top keeps the apex from being a needle a finger cannot meet.
     const double top = r * d.uniform(0.0, 0.4);
     std::vector<V> p = {V(0, -h / 2), V(r, -h / 2)};
@@ -292,8 +293,8 @@ std::vector<TriangleMesh> build(const std::string& family, Draw& d, double lo, d
   if (family == "mug") {
     const double R = d.uniform(std::max(lo, 0.5 * hi), hi) / 2, H = 2 * R * d.uniform(0.8, 1.4);
     const double t = d.uniform(0.003, 0.005);
-    TriangleMesh body = make_lathe(
-        {V(0, 0), V(R, 0), V(R, H), V(R - t, H), V(R - t, t), V(0, t)}, seg);
+    TriangleMesh body =
+        make_lathe({V(0, 0), V(R, 0), V(R, H), V(R - t, H), V(R - t, t), V(0, t)}, seg);
     // Handle: an arc bulging out of the wall, its ends buried half a wall
     // thickness deep in it.
     const double tube = d.uniform(0.004, 0.007);
@@ -317,7 +318,8 @@ std::vector<TriangleMesh> build(const std::string& family, Draw& d, double lo, d
     Eigen::Vector3d dir(d.uniform(-1, 1), d.uniform(-1, 1), d.uniform(-1, 1));
     if (dir.norm() < 1e-6) dir = Eigen::Vector3d::UnitZ();
     dir.normalize();
-    const double reach = std::abs(dir.x()) * ha.x() + std::abs(dir.y()) * ha.y() + std::abs(dir.z()) * ha.z();
+    const double reach =
+        std::abs(dir.x()) * ha.x() + std::abs(dir.y()) * ha.y() + std::abs(dir.z()) * ha.z();
     Eigen::Isometry3d pose = Eigen::Translation3d(dir * reach * d.uniform(0.5, 0.9)) * d.rotation();
     return {a, transformed(b, pose)};
   }

@@ -50,10 +50,7 @@ bool inside_mesh(const sim::RayCaster& caster, const Eigen::Vector3d& p) {
 
 GroundTruth::GroundTruth(const sim::MeshObject& object, std::optional<double> table_z,
                          HandGeometry hand, GroundTruthParams params, uint64_t seed)
-    : casters_(std::make_unique<Casters>()),
-      table_z_(table_z),
-      hand_(hand),
-      params_(params) {
+    : casters_(std::make_unique<Casters>()), table_z_(table_z), hand_(hand), params_(params) {
   hand_.validate();
   params_.validate();
   if (object.components.empty()) throw Error("ground truth: the object has no components");
@@ -79,7 +76,8 @@ GroundTruth::GroundTruth(const sim::MeshObject& object, std::optional<double> ta
       for (int k = 0; k < n; ++k) {
         double u = unit(rng), v = unit(rng);
         if (u + v > 1) u = 1 - u, v = 1 - v;
-        const Eigen::Vector3f p = a + static_cast<float>(u) * (b - a) + static_cast<float>(v) * (c - a);
+        const Eigen::Vector3f p =
+            a + static_cast<float>(u) * (b - a) + static_cast<float>(v) * (c - a);
         bool buried = false;
         for (size_t cj = 0; cj < object.components.size() && !buried; ++cj)
           if (cj != ci) buried = inside_mesh(*casters_->components[cj], p.cast<double>());
@@ -130,8 +128,8 @@ bool GroundTruth::passes(const HandFrame& f, GraspLabel* detail) const {
   nlat.clear();
   if (!collision) {
     const double reach_x = std::max(std::fabs(back), std::fabs(f.top));
-    const double reach = std::sqrt(reach_x * reach_x + std::pow(std::fabs(f.center) + half_out, 2) +
-                                   hh * hh) + 1e-4;
+    const double reach =
+        std::sqrt(reach_x * reach_x + std::pow(std::fabs(f.center) + half_out, 2) + hh * hh) + 1e-4;
     surface_.radius_search(f.sample.cast<float>(), reach, nbh, d2);
     const Eigen::Matrix3f Rt = R.transpose().cast<float>();
     const Eigen::Vector3f s = f.sample.cast<float>();

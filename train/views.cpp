@@ -32,17 +32,18 @@ sim::MeshObject pose_object(const sim::MeshObject& object, const ViewParams& p, 
   sim::MeshObject out = object;
   if (p.table) {
     // Upright, random yaw, resting on z = 0.
-    pose.linear() = Eigen::AngleAxisd(2 * M_PI * unit(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    pose.linear() =
+        Eigen::AngleAxisd(2 * M_PI * unit(rng), Eigen::Vector3d::UnitZ()).toRotationMatrix();
     for (auto& m : out.components) m.transform(pose);
     const double lift = -out.bounds().min().z();
-    for (auto& m : out.components)
-      m.transform(Eigen::Isometry3d(Eigen::Translation3d(0, 0, lift)));
+    for (auto& m : out.components) m.transform(Eigen::Isometry3d(Eigen::Translation3d(0, 0, lift)));
     if (table_z) *table_z = 0.0;
   } else {
     const double u1 = unit(rng), u2 = 2 * M_PI * unit(rng), u3 = 2 * M_PI * unit(rng);
     const double a = std::sqrt(1 - u1), b = std::sqrt(u1);
-    pose.linear() = Eigen::Quaterniond(b * std::cos(u3), a * std::sin(u2), a * std::cos(u2),
-                                       b * std::sin(u3)).toRotationMatrix();
+    pose.linear() =
+        Eigen::Quaterniond(b * std::cos(u3), a * std::sin(u2), a * std::cos(u2), b * std::sin(u3))
+            .toRotationMatrix();
     for (auto& m : out.components) m.transform(pose);
     if (table_z) table_z->reset();
   }
@@ -54,15 +55,18 @@ SimulatedView render_view(const sim::MeshObject& object, const ViewParams& p, ui
   p.validate();
   SimulatedView v;
   v.object = pose_object(object, p, seed, &v.table_z);
-  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 0x76696577ull + static_cast<uint64_t>(view_index) * 7919);
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 0x76696577ull +
+                      static_cast<uint64_t>(view_index) * 7919);
   // A direction uniform on the sphere (or on the cap above min elevation).
   const double zmin = p.table ? std::sin(p.min_elevation_deg * M_PI / 180.0) : -1.0;
   const double z = zmin + (1 - zmin) * unit(rng), phi = 2 * M_PI * unit(rng);
-  const Eigen::Vector3d dir(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
+  const Eigen::Vector3d dir(std::sqrt(1 - z * z) * std::cos(phi),
+                            std::sqrt(1 - z * z) * std::sin(phi), z);
   const Eigen::Vector3d target = v.object.bounds().center().cast<double>();
   const Eigen::Vector3d eye = target + p.distance * dir;
   // "Up" for the image: world z, unless the camera looks nearly along it.
-  const Eigen::Vector3d up = std::fabs(z) > 0.99 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d up =
+      std::fabs(z) > 0.99 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
   v.camera.pose = sim::DepthCamera::look_at(eye, target, up);
   v.camera.intrinsics = sim::CameraIntrinsics::from_fov(p.width, p.height, p.horizontal_fov_deg);
   v.camera.noise.sigma_at_1m = p.sigma_at_1m;
@@ -79,10 +83,12 @@ SimulatedView render_view(const sim::MeshObject& object, const ViewParams& p, ui
   }
   sim::RayCaster caster(scene);
   sim::DepthView dv = caster.render(v.camera, 1);
-  for (int t : dv.triangle) v.rendered_points += t >= 0 && static_cast<size_t>(t) < object_triangles;
+  for (int t : dv.triangle)
+    v.rendered_points += t >= 0 && static_cast<size_t>(t) < object_triangles;
   v.input.cloud = std::move(dv.cloud);
   v.input.has_normals = false;
-  v.input.source = v.object.family + " seed " + std::to_string(seed) + " view " + std::to_string(view_index);
+  v.input.source =
+      v.object.family + " seed " + std::to_string(seed) + " view " + std::to_string(view_index);
   return v;
 }
 

@@ -24,17 +24,17 @@ struct ViewParams {
   double sigma_at_1m = 0.0015, quantization_at_1m = 0.0025, max_incidence_deg = 75;
   int width = 320, height = 240;
   double horizontal_fov_deg = 58;
-  bool table = false;              // object on a table plane (z = 0), camera above it
-  double min_elevation_deg = 20;   // with a table: lowest camera elevation
-  void validate() const;           // throws dome::Error
+  bool table = false;             // object on a table plane (z = 0), camera above it
+  double min_elevation_deg = 20;  // with a table: lowest camera elevation
+  void validate() const;          // throws dome::Error
 };
 
 struct SimulatedView {
-  sim::MeshObject object;          // in world coordinates
-  std::optional<double> table_z;   // the table top, if any
+  sim::MeshObject object;         // in world coordinates
+  std::optional<double> table_z;  // the table top, if any
   sim::DepthCamera camera;
-  detect::InputCloud input;        // the rendered organized cloud (no normals)
-  size_t rendered_points = 0;      // object pixels hit (table excluded)
+  detect::InputCloud input;    // the rendered organized cloud (no normals)
+  size_t rendered_points = 0;  // object pixels hit (table excluded)
 };
 
 // The object posed for view `view_index` of `seed` (deterministic). The

@@ -1,10 +1,11 @@
 // Ground-truth labels against true meshes: poses whose answer is known by
 // construction (a box and a sphere grasped across, fingers too close, the
 // palm inside, below a table), overlapping components, determinism.
+#include "dome/train/ground_truth.hpp"
+
 #include <gtest/gtest.h>
 
 #include "dome/engine/error.hpp"
-#include "dome/train/ground_truth.hpp"
 
 namespace dome::train {
 namespace {

@@ -1,12 +1,13 @@
 // Procedural object families: closed and outward-facing, sizes that follow
 // the gripper, reproducible by seed.
+#include "dome/sim/mesh_families.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "dome/engine/error.hpp"
 #include "dome/sim/depth_camera.hpp"
-#include "dome/sim/mesh_families.hpp"
 
 namespace dome::sim {
 namespace {
@@ -26,7 +27,8 @@ TEST(MeshFamilies, PrimitivesAreClosedAndOutward) {
   std::string why;
   for (const TriangleMesh& m :
        {make_torus(0.03, 0.01), make_arc_tube(0.03, 0.005, -2.0, 2.0),
-        make_lathe({{0, 0}, {0.02, 0}, {0.02, 0.05}, {0.017, 0.05}, {0.017, 0.003}, {0, 0.003}}, 16)}) {
+        make_lathe({{0, 0}, {0.02, 0}, {0.02, 0.05}, {0.017, 0.05}, {0.017, 0.003}, {0, 0.003}},
+                   16)}) {
     EXPECT_TRUE(is_closed_oriented(m, &why)) << why;
     EXPECT_GT(signed_volume(m), 0);
   }
@@ -41,18 +43,23 @@ TEST(MeshFamilies, PrimitivesAreClosedAndOutward) {
 // ray: the normals point outward (an independent check of the winding).
 void expect_outward(const TriangleMesh& mesh, const std::string& what) {
   RayCaster caster(mesh);
-  const Eigen::Vector3d c = mesh.bounds().center().cast<double>();
+  // Aimed at triangle centroids (a ray at a torus' centre would pass
+  // through its hole; one at a vertex may graze an edge).
   int hits = 0;
   for (int i = 0; i < 20; ++i) {
     const double z = 1 - (i + 0.5) / 10.0, phi = i * 2.399963;
-    const Eigen::Vector3d dir(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);
+    const Eigen::Vector3d dir(std::sqrt(1 - z * z) * std::cos(phi),
+                              std::sqrt(1 - z * z) * std::sin(phi), z);
+    const auto& t = mesh.triangles[(static_cast<size_t>(i) * 7919) % mesh.triangles.size()];
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) c += mesh.vertices[static_cast<size_t>(t[k])].cast<double>() / 3;
     int tri = -1;
     caster.cast(c - 0.5 * dir, dir, &tri);
     if (tri < 0) continue;
     ++hits;
     EXPECT_LT(mesh.face_normal(static_cast<size_t>(tri)).cast<double>().dot(dir), 0) << what;
   }
-  EXPECT_GT(hits, 10) << what;
+  EXPECT_GE(hits, 19) << what;
 }
 
 TEST(MeshFamilies, EveryFamilyIsClosedOutwardAndSized) {
@@ -85,7 +92,8 @@ TEST(MeshFamilies, DeterministicBySeed) {
     const TriangleMesh b = make_object(family, 5, range).combined();
     const TriangleMesh c = make_object(family, 6, range).combined();
     ASSERT_EQ(a.vertices.size(), b.vertices.size()) << family;
-    for (size_t i = 0; i < a.vertices.size(); ++i) ASSERT_EQ(a.vertices[i], b.vertices[i]) << family;
+    for (size_t i = 0; i < a.vertices.size(); ++i)
+      ASSERT_EQ(a.vertices[i], b.vertices[i]) << family;
     const bool same = a.vertices.size() == c.vertices.size() &&
                       std::equal(a.vertices.begin(), a.vertices.end(), c.vertices.begin());
     EXPECT_FALSE(same) << family << ": seeds 5 and 6 gave the same object";
