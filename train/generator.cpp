@@ -415,6 +415,7 @@ void write_manifests(const GeneratorConfig& c, const std::vector<ChunkPlan>& pla
       const size_t n = ch.at("count"), pos = ch.at("positives");
       seconds += ch.value("seconds", 0.0);
       auto& s = splits[p.split];
+      if (s.is_null()) s = {{"count", 0}, {"positives", 0}, {"objects", 0}};
       s["count"] = s.value("count", size_t{0}) + n;
       s["positives"] = s.value("positives", size_t{0}) + pos;
       s["objects"] = s.value("objects", size_t{0}) + p.objects.size();
