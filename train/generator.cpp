@@ -142,6 +142,7 @@ nlohmann::json GeneratorConfig::to_json() const {
             {"min_viable", truth.antipodal.min_viable},
             {"extremal_thresh", truth.antipodal.extremal_thresh},
             {"palm_depth", truth.palm_depth},
+            {"contact_tolerance", truth.contact_tolerance},
             {"point_spacing", truth.point_spacing},
             {"perturbations", truth.perturbations},
             {"max_rotation_deg", truth.max_rotation_deg},

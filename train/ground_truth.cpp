@@ -10,6 +10,8 @@
 namespace dome::train {
 
 void GroundTruthParams::validate() const {
+  if (!(contact_tolerance >= 0 && contact_tolerance < 0.02))
+    throw Error("ground truth: contact_tolerance must be in [0, 0.02) m");
   if (!(palm_depth >= 0 && point_spacing > 1e-5 && point_spacing < 0.05))
     throw Error("ground truth: palm_depth must be >= 0 and point_spacing in (1e-5, 0.05) m");
   if (perturbations < 0 || perturbations > 100)
@@ -103,7 +105,7 @@ bool GroundTruth::passes(const HandFrame& f, GraspLabel* detail) const {
   const HandGeometry& h = hand_;
   const double half_ap = (h.hand_outer_diameter - 2 * h.finger_width) / 2;
   const double half_out = h.hand_outer_diameter / 2, hh = h.hand_height;
-  const double back = f.bottom - params_.palm_depth;
+  const double back = f.bottom - params_.palm_depth, tol = params_.contact_tolerance;
   const Eigen::Matrix3d& R = f.rotation;
   auto world = [&](double x, double y, double z) {
     return Eigen::Vector3d(R * Eigen::Vector3d(x, y, z) + f.sample);
@@ -117,7 +119,8 @@ bool GroundTruth::passes(const HandFrame& f, GraspLabel* detail) const {
     if (b[1] - b[0] <= 0) continue;
     if (table_z_)
       for (int k = 0; k < 8 && !collision; ++k)
-        collision = world(b[(k & 1)], b[2 + ((k >> 1) & 1)], (k & 4) ? hh : -hh).z() < *table_z_;
+        collision =
+            world(b[(k & 1)], b[2 + ((k >> 1) & 1)], (k & 4) ? hh : -hh).z() < *table_z_ - tol;
     if (!collision) collision = inside(world((b[0] + b[1]) / 2, (b[2] + b[3]) / 2, 0));
   }
 
@@ -140,6 +143,8 @@ bool GroundTruth::passes(const HandFrame& f, GraspLabel* detail) const {
       const double x = p.x(), y = p.y() - f.center, ay = std::fabs(y);
       if (!(x > back && x < f.top) || !(ay < half_out)) continue;
       if (x <= f.bottom || ay >= half_ap) {  // palm or finger
+        const bool touching = x <= f.bottom ? x > f.bottom - tol : x > f.top - tol;
+        if (touching) continue;
         collision = true;
         break;
       }

@@ -4,7 +4,8 @@
 //    outward normals); points of one component that lie inside another
 //    (unions, a mug's handle) are dropped, so only the true surface remains;
 //  * a hand pose is collision free if no surface point lies inside either
-//    finger or the palm (a block palm_depth deep behind the fingers' base),
+//    finger or the palm (a block palm_depth deep behind the fingers' base)
+//    deeper than contact_tolerance behind their front faces,
 //    no finger or palm centre lies inside the object (a finger entirely
 //    inside a large object meets no surface point), and, with a table, no
 //    corner of them lies below the table top;
@@ -33,7 +34,12 @@ namespace dome::train {
 struct GroundTruthParams {
   detect::AntipodalParams antipodal;  // GPD's 20 degrees, 6 contacts, 3 mm
   double palm_depth = 0.02;           // the palm block behind the fingers' base (m)
-  double point_spacing = 0.0015;      // mean spacing of the surface samples (m)
+  // Touching is not colliding: surface points less than this deep behind
+  // the palm's front face or the fingertips' faces are ignored (the
+  // quarter-dome hand is pushed until it touches the cloud, and depth noise
+  // puts the true surface on either side of that contact).
+  double contact_tolerance = 0.003;
+  double point_spacing = 0.0015;  // mean spacing of the surface samples (m)
   int perturbations = 5;
   double max_rotation_deg = 5;
   double max_translation = 0.003;

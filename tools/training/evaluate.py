@@ -67,7 +67,7 @@ def main():
     ap.add_argument("--run", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--models", default="lenet-15-relu,lenet-12-relu,lenet-3-relu,lenet-4-relu,psn-196-relu")
-    ap.add_argument("--pipelines", help="JSON written by `dome pipeline-eval` (optional)")
+    ap.add_argument("--pipelines", help="comma-separated JSON files written by `dome pipeline-eval` (optional)")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
     import torch
@@ -102,9 +102,12 @@ def main():
                   % (name, split, summ["count"], summ["positives"], summ["accuracy"], summ["recall_at_90_precision"],
                      summ["recall_at_99_precision"], summ["precision_at_30_recall"], summ["average_precision"]))
     pipelines = None
-    if args.pipelines and os.path.exists(args.pipelines):
-        with open(args.pipelines) as f:
-            pipelines = json.load(f)
+    for path in (args.pipelines or "").split(","):
+        if path and os.path.exists(path):
+            with open(path) as f:
+                part = json.load(f)
+            pipelines = pipelines or {"results": []}
+            pipelines["results"] += part.get("results", [])
     with open(os.path.join(args.out, "metrics.json"), "w") as f:
         json.dump({"models": results, "pipelines": pipelines}, f, indent=1)
 
@@ -140,6 +143,9 @@ def main():
     if pipelines:
         lines += ["", "| pipeline | split | scenes | detections | precision | detections/s |", "|---|---|---|---|---|---|"]
         for p in pipelines.get("results", []):
+            if "error" in p:
+                lines.append("| %s | %s | - | - | not run: %s | - |" % (p["name"], p["split"], p["error"]))
+                continue
             lines.append("| %s | %s | %d | %d | %.3f | %.1f |" % (p["name"], p["split"], p["scenes"], p["detections"],
                                                                p["precision"], p["detections_per_second"]))
     with open(os.path.join(args.out, "summary.md"), "w") as f:
