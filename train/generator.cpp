@@ -25,11 +25,6 @@ namespace dome::train {
 
 namespace {
 
-ProposalImageFn& proposal_fn() {
-  static ProposalImageFn fn;
-  return fn;
-}
-
 const char* kSplits[] = {"train", "val", "test_instances", "test_family"};
 
 struct OutputKind {
@@ -64,6 +59,33 @@ nlohmann::json hand_json(const HandGeometry& h) {
           {"init_bite", h.init_bite}};
 }
 
+// Appends the proposal net's 3-channel crops (HWC, rounded to 8 bits) of
+// the sampled points to `out`. The maps are in the camera frame.
+void proposal_images(const ProposalEncoderParams& params, const detect::ProcessedCloud& cloud,
+                     const detect::DetectorConfig& cfg, const std::vector<int>& samples,
+                     std::vector<uint8_t>& out) {
+  if (samples.empty()) return;
+  const Eigen::Matrix3d Rt = cfg.camera_rotation.transpose();
+  const Eigen::Vector3d eye = cfg.camera_positions.at(0);
+  Eigen::Matrix3Xf P(3, static_cast<long>(cloud.size()));
+  for (size_t i = 0; i < cloud.size(); ++i)
+    P.col(static_cast<long>(i)) = (Rt * (cloud.points[i].cast<double>() - eye)).cast<float>();
+  const ThreeViewMaps maps(params, P);
+  std::vector<Eigen::Vector3d> centres;
+  for (int s : samples) centres.push_back(P.col(s).cast<double>());
+  const int S = params.crop_size;
+  Tensor batch({static_cast<int>(samples.size()), 3, S, S});
+  maps.crop(centres, batch, 1);
+  const size_t plane = static_cast<size_t>(S) * S;
+  for (size_t n = 0; n < samples.size(); ++n) {
+    const float* item = batch.item(static_cast<int>(n));
+    for (size_t px = 0; px < plane; ++px)
+      for (size_t c = 0; c < 3; ++c)
+        out.push_back(
+            static_cast<uint8_t>(std::clamp(std::lround(item[c * plane + px]), 0L, 255L)));
+  }
+}
+
 // Appends the encoder's HWC bytes of each frame to `out`.
 void encode_into(const GraspImageKind kind, const detect::DetectorConfig& cfg,
                  const EncoderCloud& cloud, const std::vector<HandFrame>& frames,
@@ -86,17 +108,11 @@ void encode_into(const GraspImageKind kind, const detect::DetectorConfig& cfg,
 
 }  // namespace
 
-void set_proposal_image_fn(ProposalImageFn fn) { proposal_fn() = std::move(fn); }
-bool have_proposal_images() { return static_cast<bool>(proposal_fn()); }
-
 void GeneratorConfig::validate() const {
   if (out_dir.empty()) throw Error("dataset: no output folder");
   if (outputs.empty()) throw Error("dataset: no outputs requested");
-  for (const auto& o : outputs)
-    if (output_kind(o).proposal && !have_proposal_images())
-      throw Error(
-          "dataset: psn-196 needs the proposal-net input encoder (encoders/ proposal crops), "
-          "which this build does not have; drop psn-196 from --outputs");
+  for (const auto& o : outputs) output_kind(o);  // throws for unknown names
+  proposal.validate();
   if (train_objects < 1 || val_objects < 1 || test_objects < 0 || family_objects < 0)
     throw Error("dataset: need at least one train and one val object");
   if (views_per_object < 1 || views_per_object > 100)
@@ -296,8 +312,8 @@ ObjectStats generate_object(const GeneratorConfig& c, const std::string& family,
         if (!kinds[k].qd) continue;
         if (kinds[k].proposal) {
           std::vector<uint8_t> imgs;
-          proposal_fn()(cloud, cfg, samples, imgs);
-          const size_t S = static_cast<size_t>(cfg.image.image_size);
+          proposal_images(c.proposal, cloud, cfg, samples, imgs);
+          const size_t S = static_cast<size_t>(c.proposal.crop_size);
           if (imgs.size() != samples.size() * S * S * 3)
             throw Error("dataset: the proposal encoder returned the wrong number of bytes");
           out[k].images.insert(out[k].images.end(), imgs.begin(), imgs.end());
@@ -454,13 +470,13 @@ void write_manifests(const GeneratorConfig& c, const std::vector<ChunkPlan>& pla
           {"version", kGeneratorVersion},
           {"cpu_seconds", seconds},
           {"config", c.to_json()}}},
-        {"encoder",
-         {{"kind", k.proposal ? "proposal-crops" : grasp_image_kind_name(k.kind)},
-          {"channels", k.channels},
-          {"image_size", S},
-          {"volume_width", c.detector.image.volume_width},
-          {"volume_depth", c.detector.image.volume_depth},
-          {"volume_height", c.detector.image.volume_height}}},
+        {"encoder", k.proposal ? c.proposal.to_json()
+                               : nlohmann::json{{"kind", grasp_image_kind_name(k.kind)},
+                                                {"channels", k.channels},
+                                                {"image_size", S},
+                                                {"volume_width", c.detector.image.volume_width},
+                                                {"volume_depth", c.detector.image.volume_depth},
+                                                {"volume_height", c.detector.image.volume_height}}},
         {"hand_geometry", hand_json(c.detector.hand)},
         {"gripper", c.gripper}};
     if (k.proposal) m["orientations"] = "models/orientations.hpp, version 1 (196)";

@@ -13,8 +13,10 @@
 //    labelled: a 196-label row per point for psn-196, and a few of the valid
 //    poses (half positives where possible) encoded as 4-channel images for
 //    lenet-4.
-// Images come from Dome's encoders (encoders/grasp_image.hpp), so training
-// sees exactly the images inference sees.
+// Images come from Dome's encoders (encoders/grasp_image.hpp,
+// encoders/proposal_maps.hpp), so training sees the images inference sees
+// (the proposal maps' float values are rounded to 8 bits on disk, a
+// difference of at most half a grey level).
 //
 // Output: one dataset folder per model under out_dir (lenet-15/, lenet-12/,
 // lenet-3/, lenet-4/, psn-196/) in the format tools/training/dataset.py
@@ -34,21 +36,13 @@
 
 #include "dome/detect/cloud.hpp"
 #include "dome/detect/config.hpp"
+#include "dome/encoders/proposal_maps.hpp"
 #include "dome/train/ground_truth.hpp"
 #include "dome/train/views.hpp"
 
 namespace dome::train {
 
 constexpr int kGeneratorVersion = 1;
-
-// The proposal net's input for sampled points of a cloud: one 3 x 60 x 60
-// uint8 image per point, HWC. Supplied by the encoders (proposal crops); while
-// none is set, asking for psn-196 data is an error.
-using ProposalImageFn =
-    std::function<void(const detect::ProcessedCloud& cloud, const detect::DetectorConfig& config,
-                       const std::vector<int>& samples, std::vector<uint8_t>& images_hwc)>;
-void set_proposal_image_fn(ProposalImageFn fn);
-bool have_proposal_images();
 
 struct GeneratorConfig {
   std::string out_dir;
@@ -68,6 +62,10 @@ struct GeneratorConfig {
   detect::DetectorConfig detector;      // hand, image, preprocessing and candidate parameters
   GroundTruthParams truth;
   ViewParams view;
+  // psn-196 input: the three-view height maps in the camera frame; the
+  // default point of interest (0, 0, 0.5) is the object centre, as every
+  // view's camera looks at it from view.distance = 0.5 m.
+  ProposalEncoderParams proposal;
   void validate() const;  // throws dome::Error
   nlohmann::json to_json() const;
 };

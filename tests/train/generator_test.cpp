@@ -32,7 +32,7 @@ nlohmann::json read_json(const fs::path& p) {
 GeneratorConfig tiny(const std::string& dir) {
   GeneratorConfig c;
   c.out_dir = dir;
-  c.outputs = {"lenet-3", "lenet-4"};
+  c.outputs = {"lenet-3", "lenet-4", "psn-196"};
   c.train_objects = 3;
   c.val_objects = 1;
   c.test_objects = 1;
@@ -54,12 +54,14 @@ TEST(Generator, TinyDatasetIsConsistentAndResumable) {
   EXPECT_EQ(r.skipped, 0);
   EXPECT_EQ(r.chunks, 5);  // train 2, val, test_instances, test_family
   size_t positives = 0, total = 0;
-  for (const std::string model : {"lenet-3", "lenet-4"}) {
+  for (const std::string model : {"lenet-3", "lenet-4", "psn-196"}) {
     const nlohmann::json m = read_json(fs::path(dir) / model / "manifest.json");
     EXPECT_EQ(m["format"], "dome-dataset");
     EXPECT_EQ(m["version"], 1);
     const int ch = m["channels"];
-    EXPECT_EQ(ch, model == "lenet-3" ? 3 : 4);
+    EXPECT_EQ(ch, model == "lenet-4" ? 4 : 3);
+    const size_t per_label = model == "psn-196" ? 196 : 1;
+    EXPECT_EQ(m["kind"], model == "psn-196" ? "proposal" : "classifier");
     EXPECT_EQ(m["hand_geometry"]["hand_depth"], HandGeometry{}.hand_depth);
     EXPECT_EQ(m["families"]["held_out"], "mug");
     size_t n_all = 0;
@@ -69,15 +71,17 @@ TEST(Generator, TinyDatasetIsConsistentAndResumable) {
       n_all += n;
       EXPECT_EQ(slurp(fs::path(dir) / model / (name + ".images.u8")).size(), n * 60 * 60 * ch);
       const auto labels = slurp(fs::path(dir) / model / (name + ".labels.u8"));
-      ASSERT_EQ(labels.size(), n);
+      ASSERT_EQ(labels.size(), n * per_label);
       size_t pos = 0;
       for (uint8_t b : labels) {
         ASSERT_LE(b, 1);
         pos += b;
       }
       EXPECT_EQ(pos, chunk["positives"].get<size_t>());
-      positives += pos;
-      total += n;
+      if (per_label == 1) {
+        positives += pos;
+        total += n;
+      }
       const nlohmann::json marker = read_json(fs::path(dir) / model / (name + ".json"));
       for (const auto& o : marker["objects"])
         EXPECT_EQ(o["family"] == "mug", chunk["split"] == "test_family") << name;

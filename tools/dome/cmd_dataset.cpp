@@ -24,9 +24,8 @@ const char* kUsage =
     "  --gpd-samples N         GPD sample points per view (preset)\n"
     "  --qd-samples N          quarter-dome sample points per view (preset)\n"
     "  --qd-grasps N           lenet-4 images per quarter-dome point (default 4)\n"
-    "  --outputs a,b,...       models to make data for (default: "
-    "lenet-15,lenet-12,lenet-3,lenet-4\n"
-    "                          and psn-196 when the proposal encoder is built in)\n"
+    "  --outputs a,b,...       models to make data for (default: lenet-15,lenet-12,lenet-3,\n"
+    "                          lenet-4,psn-196)\n"
     "  --gripper NAME          gpd-default (default) or robotiq-2f85\n"
     "  --holdout-family NAME   family kept out of training for test_family (default mug)\n"
     "  --table                 objects stand on a table; cameras above it\n"
@@ -52,10 +51,10 @@ struct Preset {
 
 Preset preset(const std::string& size) {
   // docs/training.md has the measured time of each.
-  if (size == "tiny") return {12, 3, 3, 3, 2, 12, 4};
-  if (size == "small") return {60, 10, 10, 10, 3, 20, 6};
-  if (size == "default") return {300, 40, 40, 40, 3, 25, 8};
-  if (size == "large") return {1500, 150, 150, 150, 4, 30, 10};
+  if (size == "tiny") return {12, 3, 3, 3, 2, 6, 3};
+  if (size == "small") return {40, 8, 8, 8, 2, 4, 6};
+  if (size == "default") return {100, 15, 15, 15, 2, 4, 10};
+  if (size == "large") return {600, 60, 60, 60, 3, 3, 12};
   throw Error("--size must be tiny, small, default or large, got '" + size + "'");
 }
 
@@ -82,10 +81,7 @@ int run(const Args& args) {
   c.qd_samples = to_int(p.option("--qd-samples", std::to_string(pr.qd)), "--qd-samples");
   c.qd_grasps_per_sample = to_int(p.option("--qd-grasps", "4"), "--qd-grasps");
   const std::string outputs = p.option("--outputs");
-  c.outputs = outputs.empty()
-                  ? std::vector<std::string>{"lenet-15", "lenet-12", "lenet-3", "lenet-4"}
-                  : split_list(outputs);
-  if (outputs.empty() && train::have_proposal_images()) c.outputs.push_back("psn-196");
+  if (!outputs.empty()) c.outputs = split_list(outputs);
   const train::Gripper g = train::gripper_by_name(p.option("--gripper", "gpd-default"));
   c.gripper = g.name;
   c.detector.hand = g.hand;
