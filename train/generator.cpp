@@ -491,6 +491,20 @@ GenerateResult generate_dataset(const GeneratorConfig& c,
   c.validate();
   const auto start = std::chrono::steady_clock::now();
   for (const auto& o : c.outputs) fs::create_directories(fs::path(c.out_dir) / o);
+  // Resuming is only sound with the same configuration: the first run
+  // records it, later runs must match (outputs may differ: each output
+  // folder has its own chunk markers).
+  nlohmann::json config = c.to_json();
+  config.erase("outputs");
+  const fs::path record = fs::path(c.out_dir) / "generator.json";
+  if (fs::exists(record)) {
+    if (read_json(record) != config)
+      throw Error("dataset: " + c.out_dir +
+                  " was generated with a different configuration (generator.json); use another "
+                  "--out or delete the folder");
+  } else {
+    write_json(record, config);
+  }
   const std::vector<ChunkPlan> plans = plan_chunks(c);
   std::vector<const ChunkPlan*> todo;
   int total = 0, already = 0;

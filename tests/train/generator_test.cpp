@@ -100,6 +100,10 @@ TEST(Generator, TinyDatasetIsConsistentAndResumable) {
   const GenerateResult again = generate_dataset(c);
   EXPECT_EQ(again.chunks, 1);
   EXPECT_EQ(slurp(img), before);
+  // A different configuration in the same folder is refused.
+  GeneratorConfig other = c;
+  other.gpd_samples = 7;
+  EXPECT_THROW(generate_dataset(other), Error);
 }
 
 TEST(Generator, RejectsBadConfigurations) {
