@@ -171,8 +171,12 @@ LayerDesc to_desc(const SourceLayer& s) {
   l.kernel = s.kernel;
   l.stride = s.stride;
   l.pad = s.pad;
-  if (s.type != LayerType::Conv && s.type != LayerType::MaxPool)
-    l.kernel = 0, l.stride = 1, l.pad = 0;
+  // Only what the layer type uses takes part in comparisons with Dome's models.
+  if (s.type != LayerType::Conv && s.type != LayerType::MaxPool) {
+    l.kernel = 0;
+    l.stride = 1;
+    l.pad = 0;
+  }
   if (s.type != LayerType::Conv && s.type != LayerType::FullyConnected) l.in = l.out = 0;
   return l;
 }
