@@ -270,24 +270,37 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
   auto channel = [&](int ch) { return out + static_cast<size_t>(ch) * pixels; };
 
   if (!zero) {
+    image_ops::Box box{S, -1, S, -1};
+    float nmax = 0, hmax = 0;
     for (int cell : pr.touched) {
       const uint32_t i = pr.win[cell];
       const double n[3] = {cloud.nx()[i], cloud.ny()[i], cloud.nz()[i]};
-      const int q = pad(cell);
-      for (int k = 0; k < 3; ++k)
-        np[k][q] = static_cast<float>(
+      const int r = cell / S, c = cell - r * S;
+      box.r0 = std::min(box.r0, r);
+      box.r1 = std::max(box.r1, r);
+      box.c0 = std::min(box.c0, c);
+      box.c1 = std::max(box.c1, c);
+      const int q = (r + 1) * P + c + 1;
+      for (int k = 0; k < 3; ++k) {
+        const float m = static_cast<float>(
             std::fabs(st.R[k][0] * n[0] + st.R[k][1] * n[1] + st.R[k][2] * n[2]));
-      if (L.height) hp[q] = 1.f - static_cast<float>(pr.hsum[cell] / pr.count[cell]);
+        np[k][q] = m;
+        nmax = std::max(nmax, m);
+      }
+      if (L.height) {
+        const float h = 1.f - static_cast<float>(pr.hsum[cell] / pr.count[cell]);
+        hp[q] = h;
+        hmax = std::max(hmax, h);
+      }
     }
-    const image_ops::Box box = touched_box(pr.touched, S);
     float* nch[3];
     for (int k = 0; k < 3; ++k) nch[k] = channel(L.normal_ch[p] + k);
     const float* nin[3] = {np[0], np[1], np[2]};
-    image_ops::dilate_scale(nin, 3, S, box, nch);
+    image_ops::dilate_scale(nin, 3, S, box, nch, nmax);
     if (L.height) {
       float* hch = channel(L.height_ch[p]);
       const float* hin = hp;
-      image_ops::dilate_scale(&hin, 1, S, box, &hch);
+      image_ops::dilate_scale(&hin, 1, S, box, &hch, hmax);
     }
     if (L.shadow) finish_occlusion(job, st, ws, p, sp, channel(L.shadow_ch[p]), false);
   }

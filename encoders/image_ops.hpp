@@ -27,8 +27,9 @@ struct Box {
 // dilate3x3 + minmax_to_255 for `count` planes scaled jointly, when every
 // non-zero input pixel lies inside `touched`: only the touched box grown by one
 // pixel is computed, the rest of `out` is set to zero. Same results as the
-// two full-image functions.
+// two full-image functions. known_max >= 0: the largest input value (saves a
+// pass when the grown box is not the whole image).
 void dilate_scale(const float* const* in, int count, int size, const Box& touched,
-                  float* const* out);
+                  float* const* out, float known_max = -1.f);
 
 }  // namespace dome::image_ops
