@@ -27,6 +27,7 @@ namespace {
 constexpr double kSqrt3 = 1.7320508075688772;
 constexpr double kJitter = 0.3;  // GPD: shift = g * 0.3 * voxel along (1,1,1)
 constexpr int kTableBits = 10;
+constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull;
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
@@ -60,20 +61,27 @@ inline uint64_t voxel_key(int ix, int iy, int iz) {
          static_cast<uint64_t>(static_cast<uint32_t>(iz));
 }
 
-inline void accumulate(const Setup& st, Projection* proj, int r, double hx, double hy, double hz) {
+// Raw pointers to one realization's accumulators of the three projections.
+struct Acc {
+  uint32_t* count[3];
+  double* sum[3];
+  std::vector<int>* touched[3];
+};
+
+// Occlusion points are Dome's own (jittered) points, never on a border by
+// construction of GPD's candidates, so plain truncation gives the cells.
+inline void accumulate(const Setup& st, const Acc& acc, double hx, double hy, double hz) {
   const int S = st.size;
   const double e0 = hx - st.x0, e1 = hy - st.y0, e2 = hz - st.z0;
-  const int c0 = cell_of(e0, st.sx, st.k0, st.cell, S);
-  const int c1 = cell_of(e1, st.sy, st.k1, st.cell, S);
-  const int c2 = cell_of(e2, st.sz, st.k2, st.cell, S);
+  const int c0 = std::min(static_cast<int>(e0 * st.k0), S - 1);
+  const int c1 = std::min(static_cast<int>(e1 * st.k1), S - 1);
+  const int c2 = std::min(static_cast<int>(e2 * st.k2), S - 1);
   const int cell[3] = {(S - 1 - c0) * S + c1, (S - 1 - c2) * S + c1, (S - 1 - c2) * S + c0};
   const double value[3] = {e2 * st.iu2, e0 * st.iu0, e1 * st.iu1};
   for (int p = 0; p < 3; ++p) {
-    Projection& pr = proj[p];
     const int c = cell[p];
-    if (pr.scount[r][c] == 0) pr.stouched[r].push_back(c);
-    pr.scount[r][c] += 1;
-    pr.ssum[r][c] += value[p];
+    if (acc.count[p][c]++ == 0) acc.touched[p]->push_back(c);
+    acc.sum[p][c] += value[p];
   }
 }
 
@@ -82,7 +90,7 @@ inline void accumulate(const Setup& st, Projection* proj, int r, double hx, doub
 
 double occlusion_jitter(int ix, int iy, int iz, int realization) {
   using namespace grasp_detail;
-  return normal_table()[mix(voxel_key(ix, iy, iz) + 0x9e3779b97f4a7c15ull * (realization + 1)) >>
+  return normal_table()[mix(voxel_key(ix, iy, iz) + kGolden * (realization + 1)) >>
                         (64 - kTableBits)];
 }
 
@@ -194,6 +202,14 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   for (int k = 0; k < 3; ++k) jh[k] = kJitter * h * (st.R[k][0] + st.R[k][1] + st.R[k][2]);
   const double reach = 3.4 * kJitter * h * kSqrt3;  // largest corner shift
   const int R = job.realizations;
+  Acc acc[kMaxRealizations];
+  for (int r = 0; r < R; ++r)
+    for (int p = 0; p < 3; ++p) {
+      acc[r].count[p] = ws.proj[p].scount[r].data();
+      acc[r].sum[p] = ws.proj[p].ssum[r].data();
+      acc[r].touched[p] = &ws.proj[p].stouched[r];
+    }
+  const double* table = normal_table().data();
   size_t added = 0;
   for (int iz = 0; iz < dims[2]; ++iz)
     for (int iy = 0; iy < dims[1]; ++iy)
@@ -208,11 +224,13 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
           if (hx <= st.x0 - reach || hx >= st.x1 + reach || hy <= st.y0 - reach ||
               hy >= st.y1 + reach || hz <= st.z0 - reach || hz >= st.z1 + reach)
             continue;
+          const uint64_t key = voxel_key(gx, gy, gz);
           for (int r = 0; r < R; ++r) {
-            const double g = occlusion_jitter(gx, gy, gz, r);
+            // = occlusion_jitter(gx, gy, gz, r)
+            const double g = table[mix(key + kGolden * (r + 1)) >> (64 - kTableBits)];
             const double qx = hx + g * jh[0], qy = hy + g * jh[1], qz = hz + g * jh[2];
             if (!st.in_cuboid(qx, qy, qz)) continue;
-            accumulate(st, ws.proj, r, qx, qy, qz);
+            accumulate(st, acc[r], qx, qy, qz);
             added += r == 0;
           }
         }
