@@ -185,7 +185,10 @@ inline void add_point(const Setup& st, Workspace& ws, double hx, double hy, doub
   update_cells<NP, HEIGHT>(ws, cell, value, d2, index, w, input_index);
 }
 
-// Float constants of the fast path.
+// Float constants of the fast path (float hand coordinates have errors below
+// 1e-7 m here: a face or cell border closer than 1e-6 m / 2e-4 cell sends the
+// point to the exact path, so the fast cells are exactly GPD's; the height
+// values differ from the double ones by ~1e-7 relative).
 struct FastSetup {
   float lo[3], hi[3];    // cuboid
   float clo[3], chi[3];  // closing region (as a box)
@@ -208,51 +211,6 @@ struct FastSetup {
     S = st.size;
   }
 };
-
-// Fast path from float hand coordinates (error < 1e-7 m): returns false when
-// a face or cell border is too close to decide, then the caller takes the
-// exact path. Otherwise the cells are exactly GPD's; the height values differ
-// from the double ones by ~1e-7 relative.
-template <int NP, bool HEIGHT>
-inline bool fast_point(const FastSetup& fs, const float h[3], Workspace& ws, float d2,
-                       uint32_t index, uint32_t w, const uint32_t* input_index, size_t& in_closing,
-                       size_t& in_cuboid) {
-  constexpr float m = 1e-6f;   // metres
-  constexpr float fm = 2e-4f;  // cell fraction
-  bool inside = true, closing = true;
-  int c[3];
-  double value[3];
-  for (int j = 0; j < 3; ++j) {
-    const float a = h[j] - fs.lo[j], b = fs.hi[j] - h[j];
-    const float ca = h[j] - fs.clo[j], cb = fs.chi[j] - h[j];
-    if (std::fabs(a) < m || std::fabs(b) < m || std::fabs(ca) < m || std::fabs(cb) < m)
-      return false;
-    inside = inside && a > 0 && b > 0;
-    closing = closing && ca > 0 && cb > 0;
-  }
-  in_closing += closing;
-  if (!inside) return true;
-  const int need = (NP == 3) ? 3 : 2;
-  for (int j = 0; j < need; ++j) {
-    const float e = h[j] - fs.lo[j];
-    const float f = e * fs.k[j];
-    const int ci = static_cast<int>(f);
-    const float r = f - static_cast<float>(ci);
-    if (r < fm || r > 1.f - fm) return false;
-    c[j] = std::min(ci, fs.S - 1);
-  }
-  if (NP == 1) c[2] = 0;
-  if (HEIGHT) {
-    for (int j = 0; j < 3; ++j) value[j] = double(h[j] - fs.lo[j]) * fs.iu[j];
-  }
-  // value[] order: projection 0 uses axis, 1 approach, 2 binormal.
-  const double pv[3] = {value[2], value[0], value[1]};
-  int cell[3];
-  projection_cells(fs.S, c[0], c[1], c[2], cell);
-  in_cuboid += w;
-  update_cells<NP, HEIGHT>(ws, cell, pv, d2, index, w, input_index);
-  return true;
-}
 
 // Fills the padded planes from the touched cells, dilates into the output,
 // scales, and resets the cells it used.
@@ -369,6 +327,18 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   const __m128 sx = _mm_set1_ps(st.sf[0]), sy = _mm_set1_ps(st.sf[1]), sz = _mm_set1_ps(st.sf[2]);
   const __m128 r2 = _mm_set1_ps(st.radius2);
   const FastSetup fs(st);
+  const int S = st.size;
+  __m128 flo[3], fhi[3], fclo[3], fchi[3], fk[3];
+  for (int k = 0; k < 3; ++k) {
+    flo[k] = _mm_set1_ps(fs.lo[k]);
+    fhi[k] = _mm_set1_ps(fs.hi[k]);
+    fclo[k] = _mm_set1_ps(fs.clo[k]);
+    fchi[k] = _mm_set1_ps(fs.chi[k]);
+    fk[k] = _mm_set1_ps(fs.k[k]);
+  }
+  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  const __m128 fm = _mm_set1_ps(1e-6f), ffm = _mm_set1_ps(2e-4f), ffm1 = _mm_set1_ps(1.f - 2e-4f);
+  const __m128 zero = _mm_setzero_ps();
   auto scalar = [&](uint32_t i) {
     // PCL's radius search: float squared distance, strictly below r^2.
     const float dx = X[i] - st.sf[0], dy = Y[i] - st.sf[1], dz = Z[i] - st.sf[2];
@@ -395,12 +365,12 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
       int mr = _mm_movemask_ps(in_r);
       if (!mr) continue;
       __m128 in_b = in_r;
-      alignas(16) float hs[3][4];
+      __m128 hv[3];
       for (int k = 0; k < 3; ++k) {
-        const __m128 h = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r[k][0], dx), _mm_mul_ps(r[k][1], dy)),
-                                    _mm_mul_ps(r[k][2], dz));
-        _mm_store_ps(hs[k], h);
-        in_b = _mm_and_ps(in_b, _mm_and_ps(_mm_cmpgt_ps(h, vlo[k]), _mm_cmplt_ps(h, vhi[k])));
+        hv[k] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r[k][0], dx), _mm_mul_ps(r[k][1], dy)),
+                           _mm_mul_ps(r[k][2], dz));
+        in_b =
+            _mm_and_ps(in_b, _mm_and_ps(_mm_cmpgt_ps(hv[k], vlo[k]), _mm_cmplt_ps(hv[k], vhi[k])));
       }
       int mb = _mm_movemask_ps(in_b);
       alignas(16) float d2s[4];
@@ -417,13 +387,53 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
           cw += W[j];
         }
       }
-      while (mb) {
-        const int l = __builtin_ctz(mb);
-        mb &= mb - 1;
-        const float h[3] = {hs[0][l], hs[1][l], hs[2][l]};
-        if (!fast_point<NP, HEIGHT>(fs, h, ws, d2s[l], i + l, W[i + l], cloud.input_index(),
-                                    in_closing, in_cuboid))
-          exact(i + l, d2s[l]);
+      if (!mb) continue;
+      // Fast path, four lanes: faces and cell borders decided in float where
+      // rounding cannot matter (see fast_point); other lanes take the exact path.
+      __m128 near = _mm_setzero_ps(), inside = in_b, closing = in_b;
+      __m128i cells[3];
+      for (int k = 0; k < 3; ++k) {
+        const __m128 a = _mm_sub_ps(hv[k], flo[k]), b = _mm_sub_ps(fhi[k], hv[k]);
+        const __m128 ca = _mm_sub_ps(hv[k], fclo[k]), cb = _mm_sub_ps(fchi[k], hv[k]);
+        near = _mm_or_ps(near, _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(_mm_and_ps(a, abs_mask), fm),
+                                                   _mm_cmplt_ps(_mm_and_ps(b, abs_mask), fm)),
+                                         _mm_or_ps(_mm_cmplt_ps(_mm_and_ps(ca, abs_mask), fm),
+                                                   _mm_cmplt_ps(_mm_and_ps(cb, abs_mask), fm))));
+        inside = _mm_and_ps(inside, _mm_and_ps(_mm_cmpgt_ps(a, zero), _mm_cmpgt_ps(b, zero)));
+        closing = _mm_and_ps(closing, _mm_and_ps(_mm_cmpgt_ps(ca, zero), _mm_cmpgt_ps(cb, zero)));
+        if (k < 2 || NP == 3) {
+          const __m128 f = _mm_mul_ps(a, fk[k]);
+          cells[k] = _mm_cvttps_epi32(f);
+          const __m128 fr = _mm_sub_ps(f, _mm_cvtepi32_ps(cells[k]));
+          near = _mm_or_ps(
+              near, _mm_and_ps(inside, _mm_or_ps(_mm_cmplt_ps(fr, ffm), _mm_cmpgt_ps(fr, ffm1))));
+        }
+      }
+      const int m_near = _mm_movemask_ps(near) & mb;
+      const int m_inside = _mm_movemask_ps(inside) & mb & ~m_near;
+      in_closing += __builtin_popcount(_mm_movemask_ps(closing) & mb & ~m_near);
+      for (int mm = m_near; mm; mm &= mm - 1) exact(i + __builtin_ctz(mm), d2s[__builtin_ctz(mm)]);
+      if (!m_inside) continue;
+      alignas(16) int32_t cs[3][4];
+      alignas(16) float hs[3][4];
+      for (int k = 0; k < 3; ++k) {
+        if (k < 2 || NP == 3) _mm_store_si128(reinterpret_cast<__m128i*>(cs[k]), cells[k]);
+        if (HEIGHT) _mm_store_ps(hs[k], _mm_sub_ps(hv[k], flo[k]));
+      }
+      for (int mm = m_inside; mm; mm &= mm - 1) {
+        const int l = __builtin_ctz(mm);
+        const int c0 = std::min(cs[0][l], S - 1), c1 = std::min(cs[1][l], S - 1);
+        const int c2 = NP == 3 ? std::min(cs[2][l], S - 1) : 0;
+        int cell[3];
+        projection_cells(S, c0, c1, c2, cell);
+        double pv[3] = {0, 0, 0};
+        if (HEIGHT) {
+          pv[0] = double(hs[2][l]) * st.iu2;
+          pv[1] = double(hs[0][l]) * st.iu0;
+          pv[2] = double(hs[1][l]) * st.iu1;
+        }
+        in_cuboid += W[i + l];
+        update_cells<NP, HEIGHT>(ws, cell, pv, d2s[l], i + l, W[i + l], cloud.input_index());
       }
     }
     for (; i < end; ++i) scalar(i);
