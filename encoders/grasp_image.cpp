@@ -224,7 +224,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
   float* sp = ws.planes.data() + 4 * plane;
   Projection& pr = ws.proj[p];
   const EncoderCloud& cloud = *job.cloud;
-  auto pad = [&](int cell) { return (cell / S + 1) * P + cell % S + 1; };
+  const int* pad_of = ws.pad_of.data();
   auto channel = [&](int ch) { return out + static_cast<size_t>(ch) * pixels; };
 
   if (!zero) {
@@ -233,7 +233,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
     for (int cell : pr.touched) {
       const uint32_t i = pr.win[cell];
       const double n[3] = {cloud.nx()[i], cloud.ny()[i], cloud.nz()[i]};
-      const int r = cell / S, c = cell - r * S;
+      const int r = ws.row_of[cell], c = ws.col_of[cell];
       box.r0 = std::min(box.r0, r);
       box.r1 = std::max(box.r1, r);
       box.c0 = std::min(box.c0, c);
@@ -263,7 +263,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
     if (L.shadow) finish_occlusion(job, st, ws, p, sp, channel(L.shadow_ch[p]), false);
   }
   for (int cell : pr.touched) {
-    const int q = pad(cell);
+    const int q = pad_of[cell];
     np[0][q] = np[1][q] = np[2][q] = hp[q] = 0.f;
     pr.best[cell] = -1.f;
     pr.count[cell] = 0;
@@ -493,6 +493,14 @@ GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
       for (int p = 0; p < layout.projections; ++p) w.proj[p].init(S * S, realizations);
       w.planes.assign(static_cast<size_t>(S + 2) * (S + 2) * 5, 0.f);
       w.images.assign(static_cast<size_t>(S) * S * realizations, 0.f);
+      w.row_of.resize(S * S);
+      w.col_of.resize(S * S);
+      w.pad_of.resize(S * S);
+      for (int c = 0; c < S * S; ++c) {
+        w.row_of[c] = c / S;
+        w.col_of[c] = c % S;
+        w.pad_of[c] = (c / S + 1) * (S + 2) + c % S + 1;
+      }
       ready[t] = 1;
     }
     bool empty = false;

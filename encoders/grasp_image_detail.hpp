@@ -119,15 +119,16 @@ struct Projection {
 
 struct Workspace {
   Projection proj[3];
-  std::vector<float> planes;  // 5 padded (S+2)^2 planes
-  std::vector<float> images;  // realizations x S^2 occlusion images
+  std::vector<int> row_of, col_of, pad_of;  // per cell: row, column, padded index
+  std::vector<float> planes;                // 5 padded (S+2)^2 planes
+  std::vector<float> images;                // realizations x S^2 occlusion images
   std::vector<uint32_t> neighbours;
   std::vector<uint64_t> bits;
   std::vector<double> steps;  // U_k
 };
 
 // Bounding box of a list of touched cells (empty box if none).
-image_ops::Box touched_box(const std::vector<int>& cells, int S);
+image_ops::Box touched_box(const std::vector<int>& cells, const Workspace& ws, int S);
 
 // Marks the occluded voxels that can reach the cuboid and accumulates their
 // jittered low corners (all realizations). Returns the voxels in the cuboid.

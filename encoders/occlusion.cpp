@@ -96,10 +96,10 @@ double occlusion_jitter(int ix, int iy, int iz, int realization) {
 
 namespace grasp_detail {
 
-image_ops::Box touched_box(const std::vector<int>& cells, int S) {
+image_ops::Box touched_box(const std::vector<int>& cells, const Workspace& ws, int S) {
   image_ops::Box b{S, -1, S, -1};
   for (int cell : cells) {
-    const int r = cell / S, c = cell % S;
+    const int r = ws.row_of[cell], c = ws.col_of[cell];
     b.r0 = std::min(b.r0, r);
     b.r1 = std::max(b.r1, r);
     b.c0 = std::min(b.c0, c);
@@ -240,23 +240,25 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
 
 void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, float* plane,
                       float* out, bool zero) {
-  const int S = st.size, P = S + 2, pixels = S * S;
+  const int S = st.size, pixels = S * S;
   const int R = job.realizations;
   Projection& pr = ws.proj[p];
-  auto pad = [&](int cell) { return (cell / S + 1) * P + cell % S + 1; };
+  const int* pad_of = ws.pad_of.data();
   for (int r = 0; r < R; ++r) {
     float* img = R == 1 ? out : ws.images.data() + static_cast<size_t>(r) * pixels;
     if (!zero) {
       float top = 0;
-      for (int cell : pr.stouched[r])
-        top = std::max(top, static_cast<float>(pr.ssum[r][cell] / pr.scount[r][cell]));
-      for (int cell : pr.stouched[r])
-        plane[pad(cell)] = top - static_cast<float>(pr.ssum[r][cell] / pr.scount[r][cell]);
+      for (int cell : pr.stouched[r]) {
+        const float mean = static_cast<float>(pr.ssum[r][cell] / pr.scount[r][cell]);
+        plane[pad_of[cell]] = mean;
+        top = std::max(top, mean);
+      }
+      for (int cell : pr.stouched[r]) plane[pad_of[cell]] = top - plane[pad_of[cell]];
       const float* in = plane;
-      image_ops::dilate_scale(&in, 1, S, touched_box(pr.stouched[r], S), &img);
+      image_ops::dilate_scale(&in, 1, S, touched_box(pr.stouched[r], ws, S), &img);
     }
     for (int cell : pr.stouched[r]) {
-      plane[pad(cell)] = 0.f;
+      plane[pad_of[cell]] = 0.f;
       pr.ssum[r][cell] = 0.0;
       pr.scount[r][cell] = 0;
     }
