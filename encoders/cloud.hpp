@@ -11,6 +11,8 @@
 #include <pcl/point_types.h>
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -73,6 +75,61 @@ class EncoderCloud {
         const uint32_t begin = cell_start_[row + a[0]], end = cell_start_[row + b[0] + 1];
         if (begin < end) fn(begin, end);
       }
+  }
+
+  // Like for_each_span, restricted to the oriented box {p : lo <= R (p - s) <= hi}
+  // intersected with [wlo, whi]: per grid row, only the cells whose x-range can
+  // meet the box (a conservative bound per box face pair).
+  template <typename Fn>
+  void for_each_span_in_box(const double R[3][3], const double s[3], const double lo[3],
+                            const double hi[3], const Eigen::Vector3d& wlo,
+                            const Eigen::Vector3d& whi, Fn&& fn) const {
+    if (x_.empty()) return;
+    int a[3], b[3];
+    for (int k = 0; k < 3; ++k) {
+      const double fa = (wlo[k] - origin_[k]) * inv_cell_;
+      const double fb = (whi[k] - origin_[k]) * inv_cell_;
+      if (!(fb >= 0) || !(fa < dims_[k])) return;
+      a[k] = fa < 0 ? 0 : static_cast<int>(fa);
+      b[k] = fb >= dims_[k] - 1 ? dims_[k] - 1 : static_cast<int>(fb);
+    }
+    const double cell = 1.0 / inv_cell_;
+    for (int iz = a[2]; iz <= b[2]; ++iz) {
+      const double z0 = origin_[2] + iz * cell - s[2], z1 = z0 + cell;
+      for (int iy = a[1]; iy <= b[1]; ++iy) {
+        const double y0 = origin_[1] + iy * cell - s[1], y1 = y0 + cell;
+        double xmin = wlo[0] - s[0], xmax = whi[0] - s[0];
+        bool empty = false;
+        for (int k = 0; k < 3 && !empty; ++k) {
+          // Range of R_k1 dy + R_k2 dz over the row's cross-section.
+          const double mn =
+              std::min(R[k][1] * y0, R[k][1] * y1) + std::min(R[k][2] * z0, R[k][2] * z1);
+          const double mx =
+              std::max(R[k][1] * y0, R[k][1] * y1) + std::max(R[k][2] * z0, R[k][2] * z1);
+          const double c = R[k][0];
+          // Need R_k0 dx + mn <= hi_k and R_k0 dx + mx >= lo_k.
+          if (std::fabs(c) < 1e-12) {
+            empty = mn > hi[k] || mx < lo[k];
+          } else if (c > 0) {
+            xmax = std::min(xmax, (hi[k] - mn) / c);
+            xmin = std::max(xmin, (lo[k] - mx) / c);
+          } else {
+            xmin = std::max(xmin, (hi[k] - mn) / c);
+            xmax = std::min(xmax, (lo[k] - mx) / c);
+          }
+          empty = empty || xmin > xmax;
+        }
+        if (empty) continue;
+        const double fa = (xmin + s[0] - origin_[0]) * inv_cell_ - 1e-9;
+        const double fb = (xmax + s[0] - origin_[0]) * inv_cell_ + 1e-9;
+        const int ia = std::max(a[0], static_cast<int>(std::floor(fa)));
+        const int ib = std::min(b[0], static_cast<int>(std::floor(fb)));
+        if (ia > ib) continue;
+        const size_t row = (static_cast<size_t>(iz) * dims_[1] + iy) * dims_[0];
+        const uint32_t begin = cell_start_[row + ia], end = cell_start_[row + ib + 1];
+        if (begin < end) fn(begin, end);
+      }
+    }
   }
 
  private:

@@ -353,7 +353,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
     }
     exact(i, d2);
   };
-  cloud.for_each_span(lo, hi, [&](uint32_t begin, uint32_t end) {
+  auto span = [&](uint32_t begin, uint32_t end) {
     uint32_t i = begin;
     for (; i + 4 <= end; i += 4) {
       const __m128 dx = _mm_sub_ps(_mm_loadu_ps(X + i), sx);
@@ -437,7 +437,13 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
       }
     }
     for (; i < end; ++i) scalar(i);
-  });
+  };
+  if (SHADOW) {
+    cloud.for_each_span(lo, hi, span);
+  } else {
+    // Only grid cells that can meet the (grown) cuboid/closing box.
+    cloud.for_each_span_in_box(st.R, st.s, blo, bhi, lo, hi, span);
+  }
   empty = in_closing == 0;
   points += in_cuboid;
   if (SHADOW && !empty && cw > 0) {
