@@ -2,12 +2,37 @@
 // 12ch, 3ch, 4ch grasp images; crops = the proposal net's crops, samples/s) on
 // each thread count, on the GPD krylon fixture (if ../shared is present) and a
 // dense synthetic scene.
+#include <chrono>
+#include <ctime>
+#include <functional>
+
 #include "bench_suite.hpp"
 #include "dome/bench/encoders_workload.hpp"
 #include "dome/encoders/grasp_image.hpp"
 
 namespace dome::cli {
 namespace {
+
+double cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// Process CPU seconds per call of fn (all threads summed): with other jobs on
+// the machine this is steadier than wall time; 1 / it is the rate per core.
+double cpu_seconds_per_call(const BenchOptions& options, const std::function<void()>& fn) {
+  fn();
+  const auto start = std::chrono::steady_clock::now();
+  const double c0 = cpu_seconds();
+  long calls = 0;
+  do {
+    fn();
+    ++calls;
+  } while (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() <
+           options.min_seconds);
+  return (cpu_seconds() - c0) / calls;
+}
 
 void run_encoders(const BenchOptions& options, const BenchEmit& emit) {
   const int batch = options.quick ? 64 : 256;
@@ -21,15 +46,16 @@ void run_encoders(const BenchOptions& options, const BenchEmit& emit) {
                                   GraspImageKind::Gpd3, GraspImageKind::Qd4}) {
         const GraspImageEncoder enc(kind);
         Tensor t({batch, enc.channels(), 60, 60});
-        const double s =
-            median_seconds_per_call(options, [&] { enc.encode(*w->cloud, w->frames, t, pool); });
+        auto fn = [&] { enc.encode(*w->cloud, w->frames, t, pool); };
+        const double s = median_seconds_per_call(options, fn);
+        const double cpu = cpu_seconds_per_call(options, fn);
         emit({{"suite", "encoders"},
               {"encoder", grasp_image_kind_name(kind)},
               {"scene", w->scene},
               {"threads", threads},
               {"candidates", batch},
               {"candidates_per_s", batch / s},
-              {"us_per_candidate", s / batch * 1e6 * threads},
+              {"candidates_per_cpu_s", batch / cpu},
               {"note", w->note}});
       }
       const ThreeViewMaps maps(w->proposal, w->points);
@@ -38,13 +64,16 @@ void run_encoders(const BenchOptions& options, const BenchEmit& emit) {
       const int n = options.quick ? 256 : 1024;
       std::vector<Eigen::Vector3d> samples(w->samples.begin(), w->samples.begin() + n);
       Tensor t({n, 3, w->proposal.crop_size, w->proposal.crop_size});
-      const double s = median_seconds_per_call(options, [&] { maps.crop(samples, t, pool); });
+      auto fn = [&] { maps.crop(samples, t, pool); };
+      const double s = median_seconds_per_call(options, fn);
+      const double cpu = cpu_seconds_per_call(options, fn);
       emit({{"suite", "encoders"},
             {"encoder", "crops"},
             {"scene", w->scene},
             {"threads", threads},
             {"candidates", n},
             {"candidates_per_s", n / s},
+            {"candidates_per_cpu_s", n / cpu},
             {"maps_ms", build * 1e3},
             {"note",
              "samples/s of the three 60x60 crops; maps (once per cloud, 1 thread) in maps_ms"}});
