@@ -149,3 +149,22 @@ TEST(Views, CameraOnTheSphereSeesTheObject) {
 
 }  // namespace
 }  // namespace dome::train
+
+namespace dome::train {
+namespace {
+
+TEST(Grippers, RobotiqGeometryAndObjectSizes) {
+  const Gripper g = gripper_by_name("robotiq-2f85");
+  EXPECT_NEAR(g.hand.hand_outer_diameter - 2 * g.hand.finger_width, 0.085, 1e-12);
+  const sim::SizeRange r = sim::SizeRange::for_hand(g.hand, g.max_aperture);
+  EXPECT_NEAR(r.min_extent, 0.01, 1e-12);
+  EXPECT_NEAR(r.max_extent, 0.07, 1e-12);
+  // The image volume follows the hand: aperture x finger length x hand height.
+  EXPECT_DOUBLE_EQ(g.image.volume_depth, g.hand.hand_depth);
+  EXPECT_DOUBLE_EQ(g.image.volume_height, g.hand.hand_height);
+  const Gripper d = gripper_by_name("gpd-default");
+  EXPECT_DOUBLE_EQ(d.hand.hand_depth, HandGeometry{}.hand_depth);
+}
+
+}  // namespace
+}  // namespace dome::train
