@@ -11,6 +11,7 @@ packages=(
   libprotobuf-dev protobuf-compiler python3-protobuf
   libtinyxml2-dev libembree-dev
   python3-torch python3-numpy python3-onnx python3-opencv python3-matplotlib
+  libopenblas0-pthread
 )
 
 missing=()
