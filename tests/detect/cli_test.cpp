@@ -12,8 +12,15 @@
 namespace dome::detect {
 namespace {
 
+// Each test logs to its own file: ctest runs the tests of this binary as
+// parallel processes, and a shared log would be overwritten under them.
+std::string log_path() {
+  return test::data_dir() + "/cli_" +
+         testing::UnitTest::GetInstance()->current_test_info()->name() + ".log";
+}
+
 int run(const std::string& args) {
-  const std::string cmd = test::cli() + " " + args + " > " + test::data_dir() + "/cli.log 2>&1";
+  const std::string cmd = test::cli() + " " + args + " > " + log_path() + " 2>&1";
   const int rc = std::system(cmd.c_str());
   return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }
@@ -58,7 +65,7 @@ TEST(Cli, DetectOnKrylonWithWeightFilesAndAGpdConfig) {
   EXPECT_EQ(d.grasps.size(), 7u);  // num_selected from the .cfg
   EXPECT_EQ(d.metadata["samples"], 60);
   EXPECT_EQ(d.metadata["classifier_trained"], false);
-  std::ifstream log(dir + "/cli.log");
+  std::ifstream log(log_path());
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("unknown_key"), std::string::npos);  // warned, not fatal
   EXPECT_NE(text.find("encode"), std::string::npos);       // stage timings printed
