@@ -27,11 +27,13 @@ void ConvLayer(benchmark::State& state, Isa isa, int C, int H, int O) {
   const simd::KernelSet* ks = simd::kernel_set(isa);
   if (!cpu_supports(isa)) return state.SkipWithError("ISA unsupported");
   const int K = 5, W = H, OH = H - K + 1, OW = W - K + 1;
-  std::vector<float> in(static_cast<size_t>(C) * H * W + 64), w(static_cast<size_t>(O) * C * K * K), b(O);
+  std::vector<float> in(static_cast<size_t>(C) * H * W + 64), w(static_cast<size_t>(O) * C * K * K),
+      b(O);
   fill(in, 1);
   fill(w, 2);
   fill(b, 3);
-  std::vector<float> out(static_cast<size_t>(O) * OH * OW), pooled(static_cast<size_t>(O) * (OH / 2) * (OW / 2));
+  std::vector<float> out(static_cast<size_t>(O) * OH * OW),
+      pooled(static_cast<size_t>(O) * (OH / 2) * (OW / 2));
   if (!ks) {
     for (auto _ : state) {
       ref::conv2d(in.data(), C, H, W, w.data(), b.data(), O, K, 1, 0, out.data());
@@ -53,7 +55,8 @@ void ConvLayer(benchmark::State& state, Isa isa, int C, int H, int O) {
     }
   }
   const double flops = 2.0 * O * OH * OW * C * K * K;
-  state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["GFLOPS"] =
+      benchmark::Counter(flops * 1e-9 * state.iterations(), benchmark::Counter::kIsRate);
   state.SetLabel(isa_name(isa));
 }
 
@@ -73,7 +76,8 @@ void FcLayer(benchmark::State& state, Isa isa, int M, int K, int N) {
     }
   } else {
     const int panels = (N + ks->gemm_nr - 1) / ks->gemm_nr;
-    std::vector<float> packed(static_cast<size_t>(panels) * K * ks->gemm_nr), bias(panels * ks->gemm_nr);
+    std::vector<float> packed(static_cast<size_t>(panels) * K * ks->gemm_nr),
+        bias(panels * ks->gemm_nr);
     fill(packed, 4);
     const long ldc = static_cast<long>(panels) * ks->gemm_nr;
     std::vector<float> y(static_cast<size_t>(M) * ldc);
@@ -83,7 +87,8 @@ void FcLayer(benchmark::State& state, Isa isa, int M, int K, int N) {
     }
   }
   const double flops = 2.0 * M * K * N;
-  state.counters["GFLOPS"] = benchmark::Counter(flops * 1e-9 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["GFLOPS"] =
+      benchmark::Counter(flops * 1e-9 * state.iterations(), benchmark::Counter::kIsRate);
   state.SetLabel(isa_name(isa));
 }
 
@@ -96,9 +101,10 @@ void Net(benchmark::State& state, const std::string& name) {
   in.fill(0.5f);
   net.run(in, out);
   for (auto _ : state) net.run(in, out);
-  state.counters["images_per_s"] = benchmark::Counter(static_cast<double>(batch) * state.iterations(), benchmark::Counter::kIsRate);
-  state.counters["GFLOPS"] = benchmark::Counter(2 * m.macs_per_image() * 1e-9 * batch * state.iterations(),
-                                                benchmark::Counter::kIsRate);
+  state.counters["images_per_s"] = benchmark::Counter(
+      static_cast<double>(batch) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["GFLOPS"] = benchmark::Counter(
+      2 * m.macs_per_image() * 1e-9 * batch * state.iterations(), benchmark::Counter::kIsRate);
   state.SetLabel(isa_name(active_isa()));
 }
 
@@ -106,9 +112,11 @@ void register_all() {
   benchmark::AddCustomContext("dome_isa", isa_name(active_isa()));
   for (Isa isa : {Isa::Scalar, Isa::Avx2, Isa::Avx512}) {
     const std::string s = isa_name(isa);
-    benchmark::RegisterBenchmark(("Layer/conv1_15x60_pool/" + s).c_str(), ConvLayer, isa, 15, 60, 20);
+    benchmark::RegisterBenchmark(("Layer/conv1_15x60_pool/" + s).c_str(), ConvLayer, isa, 15, 60,
+                                 20);
     benchmark::RegisterBenchmark(("Layer/conv1_3x60_pool/" + s).c_str(), ConvLayer, isa, 3, 60, 20);
-    benchmark::RegisterBenchmark(("Layer/conv2_20x28_pool/" + s).c_str(), ConvLayer, isa, 20, 28, 50);
+    benchmark::RegisterBenchmark(("Layer/conv2_20x28_pool/" + s).c_str(), ConvLayer, isa, 20, 28,
+                                 50);
     benchmark::RegisterBenchmark(("Layer/fc1_b64/" + s).c_str(), FcLayer, isa, 64, 7200, 500);
     benchmark::RegisterBenchmark(("Layer/fc1_b1/" + s).c_str(), FcLayer, isa, 1, 7200, 500);
     benchmark::RegisterBenchmark(("Layer/fc2_psn_b64/" + s).c_str(), FcLayer, isa, 64, 500, 196);
