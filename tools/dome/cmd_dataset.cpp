@@ -35,16 +35,6 @@ const char* kUsage =
     "  --quiet                 no progress bar\n"
     "  Exit codes: 0 ok, 1 bad input, 2 internal error.\n";
 
-int to_int(const std::string& s, const char* what) {
-  try {
-    size_t used = 0;
-    const long v = std::stol(s, &used);
-    if (used == s.size() && v >= 0 && v <= 100000000L) return static_cast<int>(v);
-  } catch (const std::exception&) {
-  }
-  throw Error(std::string(what) + ": '" + s + "' is not a non-negative integer");
-}
-
 struct Preset {
   int train, val, test, family, views, gpd, qd;
 };

@@ -25,16 +25,6 @@ const char* kUsage =
     "  --threads N     detector threads (default 1)\n"
     "  --json OUT      write the results here (else stdout)\n";
 
-int to_int(const std::string& s, const char* what) {
-  try {
-    size_t used = 0;
-    const long v = std::stol(s, &used);
-    if (used == s.size() && v >= 0 && v <= 100000000L) return static_cast<int>(v);
-  } catch (const std::exception&) {
-  }
-  throw Error(std::string(what) + ": '" + s + "' is not a non-negative integer");
-}
-
 int run(const Args& args) {
   ArgParser p(args, kUsage);
   train::PipelineEvalConfig c;

@@ -31,6 +31,10 @@ struct Register {
   Register(const std::string& name, Command command) { registry()[name] = std::move(command); }
 };
 
+// A non-negative integer argument (at most 10^8); dome::Error naming `what`
+// otherwise.
+int to_int(const std::string& s, const char* what);
+
 // Small argument helpers: "--key value" options and flags.
 class ArgParser {
  public:

@@ -13,6 +13,16 @@ std::map<std::string, Command>& registry() {
   return commands;
 }
 
+int to_int(const std::string& s, const char* what) {
+  try {
+    size_t used = 0;
+    const long v = std::stol(s, &used);
+    if (used == s.size() && v >= 0 && v <= 100000000L) return static_cast<int>(v);
+  } catch (const std::exception&) {
+  }
+  throw Error(std::string(what) + ": '" + s + "' is not a non-negative integer");
+}
+
 ArgParser::ArgParser(const Args& args, const std::string& usage)
     : args_(args), usage_(usage), used_(args.size(), false) {}
 
