@@ -43,8 +43,8 @@ Preset preset(const std::string& size) {
   // docs/training.md has the measured time of each.
   if (size == "tiny") return {12, 3, 3, 3, 2, 6, 3};
   if (size == "small") return {40, 8, 8, 8, 2, 4, 6};
-  if (size == "default") return {100, 15, 15, 15, 2, 4, 10};
-  if (size == "large") return {600, 60, 60, 60, 3, 3, 12};
+  if (size == "default") return {300, 30, 30, 30, 3, 4, 12};
+  if (size == "large") return {900, 90, 90, 90, 3, 4, 16};
   throw Error("--size must be tiny, small, default or large, got '" + size + "'");
 }
 
