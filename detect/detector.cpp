@@ -7,8 +7,10 @@
 #include <random>
 
 #include "dome/detect/antipodal.hpp"
+#include "dome/detect/free_list.hpp"
 #include "dome/detect/gpd_candidates.hpp"
 #include "dome/detect/preprocess.hpp"
+#include "dome/detect/proposal_net.hpp"
 #include "dome/detect/quarter_dome.hpp"
 #include "dome/detect/selection.hpp"
 #include "dome/encoders/cloud.hpp"
@@ -25,38 +27,30 @@ namespace dome::detect {
 namespace {
 
 // Networks are not reentrant: each detect() call borrows its own copy.
-// Copies share the packed weights, so a copy costs only its workspace.
+// Copies share the packed weights, so a copy costs only its workspace, which
+// stays allocated in the free list for the next call.
 class NetworkPool {
  public:
   NetworkPool(const WeightFile& w, int threads)
-      : proto_(w.model, w.tensors, NetworkOptions{threads}) {}
-  std::unique_ptr<Network> acquire() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (free_.empty()) return std::make_unique<Network>(proto_);
-    auto n = std::move(free_.back());
-    free_.pop_back();
-    return n;
-  }
-  void release(std::unique_ptr<Network> n) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    free_.push_back(std::move(n));
-  }
-  const Network& prototype() const { return proto_; }
+      : proto_(std::make_shared<Network>(w.model, w.tensors, NetworkOptions{threads})),
+        free_([p = proto_] { return std::make_unique<Network>(*p); }) {}
+  FreeList<Network>::Lease acquire() { return free_.acquire(); }
+  const Network& prototype() const { return *proto_; }
 
  private:
-  Network proto_;
-  std::mutex mutex_;
-  std::vector<std::unique_ptr<Network>> free_;
+  std::shared_ptr<Network> proto_;
+  FreeList<Network> free_;
 };
 
 struct LoadedNet {
   std::string path, name;
   bool trained = false;
   nlohmann::json metadata;
-  std::unique_ptr<NetworkPool> pool;
+  std::unique_ptr<NetworkPool> pool;  // classifier
+  std::unique_ptr<ProposalNet> psn;   // proposal net
 };
 
-std::unique_ptr<LoadedNet> load_net(const std::string& path, int threads) {
+std::unique_ptr<LoadedNet> load_net(const std::string& path, int threads, bool proposal) {
   if (path.empty()) return nullptr;
   WeightFile w = WeightFile::read(path);
   auto n = std::make_unique<LoadedNet>();
@@ -64,7 +58,12 @@ std::unique_ptr<LoadedNet> load_net(const std::string& path, int threads) {
   n->trained = w.trained();
   n->metadata = w.metadata;
   n->name = path + (n->trained ? "" : " (untrained)");
-  n->pool = std::make_unique<NetworkPool>(w, threads);
+  if (!proposal)
+    n->pool = std::make_unique<NetworkPool>(w, threads);
+  else if (models::is_proposal_model(w.model))
+    n->psn = std::make_unique<ProposalNet>(w, threads);
+  else
+    throw Error("proposal weights '" + path + "': not a psn-196 model");
   return n;
 }
 
@@ -83,7 +82,7 @@ struct Detector::Impl {
                     const ProgressFn& progress) const;
   Detection run_qd(const ProcessedCloud& cloud, ThreadPool& pool, const ProgressFn& progress) const;
   void classify(std::vector<Grasp>& grasps, const ProcessedCloud& cloud, Timings& t,
-                const ProgressFn& progress) const;
+                ThreadPool& pool, const ProgressFn& progress) const;
   std::string classifier_name() const { return classifier ? classifier->name : "antipodal"; }
   void propose_with_network(const ProcessedCloud& cloud, const std::vector<int>& samples,
                             std::vector<float>& scores, Detection& d, ThreadPool& pool,
@@ -95,8 +94,14 @@ Detector::Detector(DetectorConfig config) : impl_(std::make_unique<Impl>()) {
   impl_->config = std::move(config);
   const DetectorConfig& c = impl_->config;
   const int net_threads = c.num_threads <= 0 ? ThreadPool::hardware_threads() : c.num_threads;
-  impl_->classifier = load_net(c.classifier_weights, net_threads);
-  impl_->proposal = load_net(c.proposal_weights, net_threads);
+  if (!c.proposal_weights.empty() && c.pipeline != Pipeline::QuarterDome)
+    throw Error("proposal weights are only used by the quarter-dome pipeline (--pipeline qd)");
+  impl_->classifier = load_net(c.classifier_weights, net_threads, false);
+  impl_->proposal = load_net(c.proposal_weights, net_threads, true);
+  if (impl_->proposal && impl_->proposal->psn->outputs() != models::kProposalOutputs)
+    throw Error("proposal weights '" + c.proposal_weights + "': the net has " +
+                std::to_string(impl_->proposal->psn->outputs()) + " outputs, expected " +
+                std::to_string(models::kProposalOutputs) + " (one per orientation)");
   if (impl_->classifier) {
     const ModelDesc& m = impl_->classifier->pool->prototype().model();
     const Shape in = m.input;
@@ -116,12 +121,6 @@ Detector::Detector(DetectorConfig config) : impl_(std::make_unique<Impl>()) {
     image.num_channels = ch;
     impl_->encoder =
         std::make_unique<GraspImageEncoder>(grasp_image_kind_from_channels(ch), image, c.hand);
-  }
-  if (impl_->proposal) {
-    if (c.pipeline != Pipeline::QuarterDome)
-      throw Error("proposal weights are only used by the quarter-dome pipeline (--pipeline qd)");
-    if (!models::is_proposal_model(impl_->proposal->pool->prototype().model()))
-      throw Error("proposal weights '" + c.proposal_weights + "': not a psn-196 model");
   }
 }
 
@@ -187,7 +186,7 @@ Detection Detector::detect(const ProcessedCloud& cloud, const ProgressFn& progre
 }
 
 void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& cloud, Timings& t,
-                              const ProgressFn& progress) const {
+                              ThreadPool& pool, const ProgressFn& progress) const {
   const std::string name = classifier_name();
   if (!classifier) {
     StageTimer st(t, "classify", progress);
@@ -215,11 +214,14 @@ void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& 
     }
     ecloud = std::make_unique<EncoderCloud>(pts, nrm, cloud.cameras);
   }
-  ThreadPool pool(config.num_threads);
   auto net = classifier->pool->acquire();
   Tensor out, chunk;
   std::vector<HandFrame> frames;
-  constexpr int kBatch = 128;  // results do not depend on it
+  // Chunks of up to 16 MB of images (all 300 4-channel images of the quarter
+  // dome at once, 77 15-channel ones) but at least 128; results do not
+  // depend on the chunk size.
+  const size_t image_bytes = sizeof(float) * static_cast<size_t>(ch) * size * size;
+  const int kBatch = std::max(128, static_cast<int>((size_t{16} << 20) / image_bytes));
   for (int b = 0; b < n; b += kBatch) {
     const int m = std::min(kBatch, n - b);
     {
@@ -240,7 +242,6 @@ void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& 
       g.weights = name;
     }
   }
-  classifier->pool->release(std::move(net));
 }
 
 void Detector::Impl::propose_with_network(const ProcessedCloud& cloud,
@@ -270,7 +271,7 @@ void Detector::Impl::propose_with_network(const ProcessedCloud& cloud,
     params.point_of_interest = centroid;
     source = "default, centred on the cloud (the weight file records no encoder parameters)";
   }
-  const Shape in = proposal->pool->prototype().input_shape();
+  const Shape in = proposal->psn->input_shape();
   if (in.size() != 3 || in[0] != 3 || in[1] != params.crop_size || in[2] != params.crop_size)
     throw Error("proposal weights '" + proposal->path + "': the net takes " + shape_to_string(in) +
                 " but the encoder crops are 3 x " + std::to_string(params.crop_size) + "^2");
@@ -281,35 +282,16 @@ void Detector::Impl::propose_with_network(const ProcessedCloud& cloud,
     StageTimer st(d.timings, "maps", progress);
     maps = std::make_unique<ThreeViewMaps>(params, cam);
   }
-  const int n = static_cast<int>(samples.size()), no = models::kProposalOutputs;
-  auto net = proposal->pool->acquire();
-  Tensor crops, out;
+  // All samples in one call: the net batches them and runs on every thread.
   std::vector<Eigen::Vector3d> pts;
-  constexpr int kBatch = 128;  // results do not depend on it
-  size_t outside = 0;
-  for (int b = 0; b < n; b += kBatch) {
-    const int m = std::min(kBatch, n - b);
-    CropStats cs;
-    {
-      StageTimer st(d.timings, "crop", progress);
-      pts.clear();
-      for (int i = 0; i < m; ++i)
-        pts.push_back(cam.col(samples[static_cast<size_t>(b + i)]).cast<double>());
-      crops.resize({m, 3, params.crop_size, params.crop_size});
-      cs = maps->crop(pts, crops, pool);
-    }
-    StageTimer st(d.timings, "proposal", progress);
-    net->run(crops, out);
-    for (int i = 0; i < m; ++i) {
-      const bool off =
-          cs.flags.size() == static_cast<size_t>(m) && cs.flags[static_cast<size_t>(i)];
-      outside += off;
-      for (int o = 0; o < no; ++o)
-        scores[static_cast<size_t>(b + i) * no + static_cast<size_t>(o)] =
-            off ? -1.f : out[static_cast<size_t>(i) * no + static_cast<size_t>(o)];
-    }
-  }
-  proposal->pool->release(std::move(net));
+  pts.reserve(samples.size());
+  for (int s : samples) pts.push_back(cam.col(s).cast<double>());
+  std::vector<float> out;
+  const CropStats cs = proposal->psn->score(*maps, pts, out, pool, d.timings, progress);
+  const size_t no = static_cast<size_t>(proposal->psn->outputs());
+  for (size_t i = 0; i < samples.size(); ++i)
+    for (size_t o = 0; o < no; ++o) scores[i * no + o] = cs.flags[i] ? -1.f : out[i * no + o];
+  const size_t outside = cs.outside;
   d.metadata["samples_outside_proposal_cube"] = outside;
 }
 
@@ -336,7 +318,7 @@ Detection Detector::Impl::run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
     cands = std::move(kept);
   }
   const size_t classified = cands.size();
-  classify(cands, cloud, d.timings, progress);
+  classify(cands, cloud, d.timings, pool, progress);
   {
     StageTimer t(d.timings, "select", progress);
     d.grasps = select_grasps(std::move(cands), config);
@@ -407,7 +389,7 @@ Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
         cands.push_back(std::move(slots[k]));
   }
   const size_t classified = cands.size();
-  classify(cands, cloud, d.timings, progress);
+  classify(cands, cloud, d.timings, pool, progress);
   {
     StageTimer t(d.timings, "select", progress);
     d.grasps = select_grasps(std::move(cands), config);

@@ -1,0 +1,94 @@
+// The `qd` suite of dome bench: the quarter-dome pipeline alone on the
+// synthetic ~100k-point tabletop scene of the `detect` suite (same seed and
+// camera), per-stage medians over repeated detections, so that one change to
+// the pipeline can be timed quickly against another build in the same run:
+//
+//   dome bench --json --suite qd --threads 2
+//
+// Rows: pipeline "qd" (untrained PSN-196 proposal net + LeNet-4, the
+// published 500 / 20 / 300) and "qd-antipodal" (no weights: every
+// orientation scored by the antipodal test of the pushed hand).
+#include <algorithm>
+#include <map>
+
+#include "bench_suite.hpp"
+#include "dome/detect/detector.hpp"
+#include "dome/models/models.hpp"
+#include "dome/sim/depth_camera.hpp"
+#include "dome/sim/scene.hpp"
+#include "dome/weights/weight_file.hpp"
+
+namespace dome::cli {
+namespace {
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// The `detect` suite's tabletop scene (bench_detect.cpp): 6 objects, seed 1,
+// 400 x 300 pixels at 0.6 m.
+detect::InputCloud qd_tabletop(detect::DetectorConfig& cfg) {
+  sim::TabletopOptions so;
+  so.seed = 1;
+  so.num_objects = 6;
+  so.intrinsics = sim::CameraIntrinsics::from_fov(400, 300, 58);
+  so.camera_distance = 0.6;
+  const sim::TabletopScene scene = sim::make_tabletop_scene(so);
+  sim::DepthCamera cam = scene.camera;
+  cam.noise.sigma_at_1m = 0.001;
+  const sim::RayCaster caster(scene.combined());
+  detect::InputCloud in;
+  in.cloud = caster.render(cam, 2).cloud;
+  in.source = "synthetic tabletop";
+  cfg.camera_positions = {cam.position()};
+  cfg.camera_rotation = cam.pose.linear();
+  const auto ws = scene.workspace();
+  cfg.workspace = {
+      {ws.min().x(), ws.max().x(), ws.min().y(), ws.max().y(), ws.min().z(), ws.max().z()}};
+  cfg.workspace_grasps = cfg.workspace;
+  return in;
+}
+
+void time_pipeline(const detect::DetectorConfig& cfg, const detect::InputCloud& in,
+                   const std::string& name, int threads, int repeats, const BenchEmit& emit) {
+  const detect::Detector det(cfg);
+  det.detect(in);  // warm-up
+  std::map<std::string, std::vector<double>> runs;
+  for (int r = 0; r < repeats; ++r) {
+    const detect::Detection d = det.detect(in);
+    for (const auto& [stage, s] : d.timings.stages) runs[stage].push_back(s);
+    runs["total"].push_back(d.timings.total);
+  }
+  for (const auto& [stage, v] : runs)
+    emit({{"suite", "qd"},
+          {"pipeline", name},
+          {"stage", stage},
+          {"threads", threads},
+          {"runs", v.size()},
+          {"ms", median_of(v) * 1e3}});
+}
+
+void run_qd(const BenchOptions& options, const BenchEmit& emit) {
+  const int repeats = options.quick ? 2 : std::max(3, 2 * options.repeats + 1);
+  const std::string l4 = "/tmp/dome-bench-qd-lenet4.dome", psn = "/tmp/dome-bench-qd-psn196.dome";
+  random_weights(models::lenet(4, false), 1).write(l4);
+  random_weights(models::psn196(false), 1).write(psn);
+  for (int threads : options.threads) {
+    detect::DetectorConfig cfg;
+    const detect::InputCloud in = qd_tabletop(cfg);
+    cfg.num_threads = threads;
+    cfg.pipeline = detect::Pipeline::QuarterDome;
+    cfg.classifier_weights = l4;
+    cfg.proposal_weights = psn;
+    time_pipeline(cfg, in, "qd", threads, repeats, emit);
+    cfg.classifier_weights.clear();
+    cfg.proposal_weights.clear();
+    time_pipeline(cfg, in, "qd-antipodal", threads, options.quick ? 1 : 3, emit);
+  }
+}
+
+RegisterBenchSuite qd_suite("qd", {31, &run_qd});
+
+}  // namespace
+}  // namespace dome::cli
