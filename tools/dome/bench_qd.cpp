@@ -5,9 +5,9 @@
 //
 //   dome bench --json --suite qd --threads 2
 //
-// Rows: pipeline "qd" (untrained PSN-196 proposal net + LeNet-4, the
-// published 500 / 20 / 300) and "qd-antipodal" (no weights: every
-// orientation scored by the antipodal test of the pushed hand).
+// Suite "qd": untrained PSN-196 proposal net + LeNet-4, the published 500 /
+// 20 / 300; suite "qd-antipodal": no weights, every orientation scored by the
+// antipodal test of the pushed hand (--suite qd-antipodal).
 #include <algorithm>
 #include <map>
 
@@ -69,7 +69,7 @@ void time_pipeline(const detect::DetectorConfig& cfg, const detect::InputCloud& 
           {"ms", median_of(v) * 1e3}});
 }
 
-void run_qd(const BenchOptions& options, const BenchEmit& emit) {
+void run(const BenchOptions& options, const BenchEmit& emit, bool antipodal) {
   const int repeats = options.quick ? 2 : std::max(3, 2 * options.repeats + 1);
   const std::string l4 = "/tmp/dome-bench-qd-lenet4.dome", psn = "/tmp/dome-bench-qd-psn196.dome";
   random_weights(models::lenet(4, false), 1).write(l4);
@@ -79,16 +79,21 @@ void run_qd(const BenchOptions& options, const BenchEmit& emit) {
     const detect::InputCloud in = qd_tabletop(cfg);
     cfg.num_threads = threads;
     cfg.pipeline = detect::Pipeline::QuarterDome;
-    cfg.classifier_weights = l4;
-    cfg.proposal_weights = psn;
-    time_pipeline(cfg, in, "qd", threads, repeats, emit);
-    cfg.classifier_weights.clear();
-    cfg.proposal_weights.clear();
-    time_pipeline(cfg, in, "qd-antipodal", threads, options.quick ? 1 : 3, emit);
+    if (antipodal) {
+      time_pipeline(cfg, in, "qd-antipodal", threads, options.quick ? 1 : 3, emit);
+    } else {
+      cfg.classifier_weights = l4;
+      cfg.proposal_weights = psn;
+      time_pipeline(cfg, in, "qd", threads, repeats, emit);
+    }
   }
 }
 
+void run_qd(const BenchOptions& o, const BenchEmit& e) { run(o, e, false); }
+void run_qd_antipodal(const BenchOptions& o, const BenchEmit& e) { run(o, e, true); }
+
 RegisterBenchSuite qd_suite("qd", {31, &run_qd});
+RegisterBenchSuite qd_antipodal_suite("qd-antipodal", {32, &run_qd_antipodal});
 
 }  // namespace
 }  // namespace dome::cli
