@@ -98,10 +98,11 @@ struct Projection {
   std::vector<double> hsum;     // sum of weight * value
   std::vector<uint32_t> count;  // sum of weights; 0 = untouched
   std::vector<int> touched;
-  // Occlusion points, one set per jitter realization.
+  // Occlusion points, one set per jitter realization: dense per-cell sums
+  // and counts, and the box of cells touched (along hand x, y, z).
   std::vector<double> ssum[kMaxRealizations];
   std::vector<uint32_t> scount[kMaxRealizations];
-  std::vector<int> stouched[kMaxRealizations];
+  image_ops::Box sbox[kMaxRealizations];
 
   void init(int cells, int realizations) {
     best.assign(cells, -1.f);
@@ -112,7 +113,7 @@ struct Projection {
     for (int r = 0; r < realizations; ++r) {
       ssum[r].assign(cells, 0.0);
       scount[r].assign(cells, 0);
-      stouched[r].reserve(cells);
+      sbox[r] = {1 << 30, -1, 1 << 30, -1};
     }
   }
 };
@@ -123,12 +124,16 @@ struct Workspace {
   std::vector<float> planes;                // 5 padded (S+2)^2 planes
   std::vector<float> images;                // realizations x S^2 occlusion images
   std::vector<uint32_t> neighbours;
-  std::vector<uint64_t> bits;
+  // Occlusion scratch: the rays' points, the voxel box, the occluded voxels
+  // and one realization's cells.
+  std::vector<float> ray_x, ray_y, ray_z;
+  std::vector<int32_t> ray_scratch;
+  std::vector<uint8_t> vox;
+  std::vector<int32_t> vx, vy, vz, c0, c1, c2;
+  std::vector<uint64_t> vkey;
+  std::vector<double> v0, v1, v2, vg;
   std::vector<double> steps;  // U_k
 };
-
-// Bounding box of a list of touched cells (empty box if none).
-image_ops::Box touched_box(const std::vector<int>& cells, const Workspace& ws, int S);
 
 // Marks the occluded voxels that can reach the cuboid and accumulates their
 // jittered low corners (all realizations). Returns the voxels in the cuboid.

@@ -18,6 +18,7 @@
 
 #include "dome/encoders/grasp_image_detail.hpp"
 #include "dome/encoders/image_ops.hpp"
+#include "dome/encoders/occlusion_kernels.hpp"
 
 namespace dome {
 namespace grasp_detail {
@@ -61,30 +62,6 @@ inline uint64_t voxel_key(int ix, int iy, int iz) {
          static_cast<uint64_t>(static_cast<uint32_t>(iz));
 }
 
-// Raw pointers to one realization's accumulators of the three projections.
-struct Acc {
-  uint32_t* count[3];
-  double* sum[3];
-  std::vector<int>* touched[3];
-};
-
-// Occlusion points are Dome's own (jittered) points, never on a border by
-// construction of GPD's candidates, so plain truncation gives the cells.
-inline void accumulate(const Setup& st, const Acc& acc, double hx, double hy, double hz) {
-  const int S = st.size;
-  const double e0 = hx - st.x0, e1 = hy - st.y0, e2 = hz - st.z0;
-  const int c0 = std::min(static_cast<int>(e0 * st.k0), S - 1);
-  const int c1 = std::min(static_cast<int>(e1 * st.k1), S - 1);
-  const int c2 = std::min(static_cast<int>(e2 * st.k2), S - 1);
-  const int cell[3] = {(S - 1 - c0) * S + c1, (S - 1 - c2) * S + c1, (S - 1 - c2) * S + c0};
-  const double value[3] = {e2 * st.iu2, e0 * st.iu0, e1 * st.iu1};
-  for (int p = 0; p < 3; ++p) {
-    const int c = cell[p];
-    if (acc.count[p][c]++ == 0) acc.touched[p]->push_back(c);
-    acc.sum[p][c] += value[p];
-  }
-}
-
 }  // namespace
 }  // namespace grasp_detail
 
@@ -95,18 +72,6 @@ double occlusion_jitter(int ix, int iy, int iz, int realization) {
 }
 
 namespace grasp_detail {
-
-image_ops::Box touched_box(const std::vector<int>& cells, const Workspace& ws, int S) {
-  image_ops::Box b{S, -1, S, -1};
-  for (int cell : cells) {
-    const int r = ws.row_of[cell], c = ws.col_of[cell];
-    b.r0 = std::min(b.r0, r);
-    b.r1 = std::max(b.r1, r);
-    b.c0 = std::min(b.c0, c);
-    b.c1 = std::max(b.c1, c);
-  }
-  return b;
-}
 
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
   const EncoderCloud& cloud = *job.cloud;
@@ -124,145 +89,197 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     lat_lo[k] = static_cast<int>(std::floor(wlo[k] * inv_h)) - 1;
     dims[k] = static_cast<int>(std::floor(whi[k] * inv_h)) + 1 - lat_lo[k] + 1;
   }
-  const int wpr = (dims[0] + 63) / 64;
-  const size_t words = static_cast<size_t>(wpr) * dims[1] * dims[2];
+  const size_t nvox = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+  // One byte per voxel of the box, all zero between candidates (the scan
+  // below clears what the rays set).
+  if (ws.vox.size() < nvox + 8) ws.vox.resize(nvox + 8, 0);
   const int ncam = static_cast<int>(cloud.cameras().size());
 
   // Cameras that see at least one neighbourhood point take part; the
-  // occluded set is what all of them miss (GPD intersects the cameras' sets).
+  // occluded set is what all of them miss (GPD intersects the cameras' sets):
+  // camera slot a raises a voxel from a to a + 1, so the occluded voxels end
+  // at `active`.
   uint32_t seen = 0;
   for (uint32_t i : ws.neighbours) seen |= cloud.mask()[i];
   int active = 0;
   for (int c = 0; c < ncam; ++c) active += (seen >> c) & 1u;
   if (active == 0) return 0;
-  ws.bits.assign(words * active, 0);
 
   const int K = job.steps;
   if (static_cast<int>(ws.steps.size()) != K) {
     ws.steps.resize(K);
     for (int k = 0; k < K; ++k) ws.steps[k] = (k + 0.5) / K;
   }
+  const OcclusionKernels& kern = occlusion_kernels();
+  RayJob rj{};
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) rj.R[a][b] = static_cast<float>(st.R[a][b]);
+    rj.s[a] = st.sf[a];
+    rj.elo[a] = static_cast<float>(elo[a]);
+    rj.ehi[a] = static_cast<float>(ehi[a]);
+    rj.lat_lo[a] = lat_lo[a];
+    rj.dims[a] = dims[a];
+  }
+  rj.inv_h = inv_h;
+  rj.u = ws.steps.data();
+  rj.steps = K;
   int slot = 0;
   for (int c = 0; c < ncam; ++c) {
     if (!((seen >> c) & 1u)) continue;
-    uint64_t* bits = ws.bits.data() + words * slot++;
+    const int this_slot = slot++;
     const Eigen::Vector3d& cam = cloud.cameras()[c];
     const double d[3] = {centroid[0] - cam[0], centroid[1] - cam[1], centroid[2] - cam[2]};
     const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!(len > 0)) continue;  // camera at the centroid: no direction, nothing occluded
-    double sv[3], sh[3], inv_sh[3];
-    for (int k = 0; k < 3; ++k) sv[k] = job.radius * d[k] / len;
-    for (int k = 0; k < 3; ++k) {
-      sh[k] = st.R[k][0] * sv[0] + st.R[k][1] * sv[1] + st.R[k][2] * sv[2];
-      inv_sh[k] = std::fabs(sh[k]) > 1e-15 ? 1.0 / sh[k] : 0.0;
-    }
+    for (int k = 0; k < 3; ++k) rj.ray[k] = job.radius * d[k] / len;
+    for (int k = 0; k < 3; ++k)
+      rj.ray_h[k] = static_cast<float>(st.R[k][0] * rj.ray[0] + st.R[k][1] * rj.ray[1] +
+                                       st.R[k][2] * rj.ray[2]);
     const uint32_t bit = 1u << c;
+    ws.ray_x.clear();
+    ws.ray_y.clear();
+    ws.ray_z.clear();
     for (uint32_t i : ws.neighbours) {
       if (!(cloud.mask()[i] & bit)) continue;
-      const double px = cloud.x()[i], py = cloud.y()[i], pz = cloud.z()[i];
-      double ph[3];
-      st.to_hand(px, py, pz, ph[0], ph[1], ph[2]);
-      // Clip the ray p + t * s, t in [0, 1], to the expanded cuboid.
-      double t0 = 0, t1 = 1;
-      bool miss = false;
-      for (int k = 0; k < 3 && !miss; ++k) {
-        if (inv_sh[k] == 0.0) {
-          miss = ph[k] <= elo[k] || ph[k] >= ehi[k];
-        } else {
-          double ta = (elo[k] - ph[k]) * inv_sh[k], tb = (ehi[k] - ph[k]) * inv_sh[k];
-          if (ta > tb) std::swap(ta, tb);
-          t0 = std::max(t0, ta);
-          t1 = std::min(t1, tb);
-          miss = t0 > t1;
-        }
-      }
-      if (miss) continue;
-      // Steps whose U lies in [t0, t1], widened by one on each side.
-      const int kb = std::max(0, static_cast<int>(std::floor(t0 * K - 0.5)) - 1);
-      const int ke = std::min(K - 1, static_cast<int>(std::ceil(t1 * K - 0.5)) + 1);
-      for (int k = kb; k <= ke; ++k) {
-        const double u = ws.steps[k];
-        const int ix = static_cast<int>((px + u * sv[0]) * inv_h) - lat_lo[0];
-        const int iy = static_cast<int>((py + u * sv[1]) * inv_h) - lat_lo[1];
-        const int iz = static_cast<int>((pz + u * sv[2]) * inv_h) - lat_lo[2];
-        if (static_cast<unsigned>(ix) >= static_cast<unsigned>(dims[0]) ||
-            static_cast<unsigned>(iy) >= static_cast<unsigned>(dims[1]) ||
-            static_cast<unsigned>(iz) >= static_cast<unsigned>(dims[2]))
-          continue;
-        bits[(static_cast<size_t>(iz) * dims[1] + iy) * wpr + (ix >> 6)] |= uint64_t(1)
-                                                                            << (ix & 63);
-      }
+      ws.ray_x.push_back(cloud.x()[i]);
+      ws.ray_y.push_back(cloud.y()[i]);
+      ws.ray_z.push_back(cloud.z()[i]);
     }
+    rj.x = ws.ray_x.data();
+    rj.y = ws.ray_y.data();
+    rj.z = ws.ray_z.data();
+    rj.n = static_cast<int>(ws.ray_x.size());
+    rj.slot = static_cast<uint8_t>(this_slot);
+    const size_t need = 2 * ws.ray_x.size() + K + 16;
+    if (ws.ray_scratch.size() < need) ws.ray_scratch.resize(need);
+    kern.mark_rays(rj, ws.vox.data(), ws.ray_scratch.data());
   }
-  for (int a = 1; a < active; ++a)
-    for (size_t i = 0; i < words; ++i) ws.bits[i] &= ws.bits[words * a + i];
 
-  // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame.
-  double jh[3];
-  for (int k = 0; k < 3; ++k) jh[k] = kJitter * h * (st.R[k][0] + st.R[k][1] + st.R[k][2]);
-  const double reach = 3.4 * kJitter * h * kSqrt3;  // largest corner shift
-  const int R = job.realizations;
-  Acc acc[kMaxRealizations];
-  for (int r = 0; r < R; ++r)
-    for (int p = 0; p < 3; ++p) {
-      acc[r].count[p] = ws.proj[p].scount[r].data();
-      acc[r].sum[p] = ws.proj[p].ssum[r].data();
-      acc[r].touched[p] = &ws.proj[p].stouched[r];
-    }
-  const double* table = normal_table().data();
-  size_t added = 0;
+  // The occluded voxels, in box order (z, y, x); every touched byte is reset.
+  ws.vx.clear();
+  ws.vy.clear();
+  ws.vz.clear();
+  ws.vkey.clear();
+  uint8_t* vox = ws.vox.data();
   for (int iz = 0; iz < dims[2]; ++iz)
-    for (int iy = 0; iy < dims[1]; ++iy)
-      for (int wx = 0; wx < wpr; ++wx) {
-        uint64_t word = ws.bits[(static_cast<size_t>(iz) * dims[1] + iy) * wpr + wx];
-        while (word) {
-          const int ix = wx * 64 + __builtin_ctzll(word);
-          word &= word - 1;
+    for (int iy = 0; iy < dims[1]; ++iy) {
+      uint8_t* row = vox + (static_cast<size_t>(iz) * dims[1] + iy) * dims[0];
+      for (int x8 = 0; x8 < dims[0]; x8 += 8) {
+        uint64_t word;
+        std::memcpy(&word, row + x8, 8);  // the 8 bytes of slack keep this in range
+        if (!word) continue;
+        for (int ix = x8; ix < std::min(x8 + 8, dims[0]); ++ix) {
+          const uint8_t v = row[ix];
+          if (!v) continue;
+          row[ix] = 0;
+          if (v != active) continue;
           const int gx = lat_lo[0] + ix, gy = lat_lo[1] + iy, gz = lat_lo[2] + iz;
-          double hx, hy, hz;
-          st.to_hand(gx * h, gy * h, gz * h, hx, hy, hz);
-          if (hx <= st.x0 - reach || hx >= st.x1 + reach || hy <= st.y0 - reach ||
-              hy >= st.y1 + reach || hz <= st.z0 - reach || hz >= st.z1 + reach)
-            continue;
-          const uint64_t key = voxel_key(gx, gy, gz);
-          for (int r = 0; r < R; ++r) {
-            // = occlusion_jitter(gx, gy, gz, r)
-            const double g = table[mix(key + kGolden * (r + 1)) >> (64 - kTableBits)];
-            const double qx = hx + g * jh[0], qy = hy + g * jh[1], qz = hz + g * jh[2];
-            if (!st.in_cuboid(qx, qy, qz)) continue;
-            accumulate(st, acc[r], qx, qy, qz);
-            added += r == 0;
-          }
+          ws.vx.push_back(gx);
+          ws.vy.push_back(gy);
+          ws.vz.push_back(gz);
+          ws.vkey.push_back(voxel_key(gx, gy, gz));
         }
       }
+    }
+  const int m = static_cast<int>(ws.vx.size());
+  if (m == 0) return 0;
+  if (static_cast<int>(ws.c0.size()) < m) {
+    for (auto* v : {&ws.c0, &ws.c1, &ws.c2}) v->resize(m);
+    for (auto* v : {&ws.v0, &ws.v1, &ws.v2, &ws.vg}) v->resize(m);
+  }
+
+  JitterJob jj{};
+  jj.gx = ws.vx.data();
+  jj.gy = ws.vy.data();
+  jj.gz = ws.vz.data();
+  jj.key = ws.vkey.data();
+  jj.n = m;
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) jj.R[a][b] = st.R[a][b];
+    jj.s[a] = st.s[a];
+    // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame.
+    jj.jh[a] = kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]);
+  }
+  jj.h = h;
+  jj.table = normal_table().data();
+  jj.x0 = st.x0;
+  jj.x1 = st.x1;
+  jj.y0 = st.y0;
+  jj.y1 = st.y1;
+  jj.z0 = st.z0;
+  jj.z1 = st.z1;
+  jj.k0 = st.k0;
+  jj.k1 = st.k1;
+  jj.k2 = st.k2;
+  jj.iu0 = st.iu0;
+  jj.iu1 = st.iu1;
+  jj.iu2 = st.iu2;
+  jj.size = st.size;
+  const JitterOut jo{ws.c0.data(), ws.c1.data(), ws.c2.data(), ws.v0.data(),
+                     ws.v1.data(), ws.v2.data(), ws.vg.data()};
+  const int S = st.size;
+  size_t added = 0;
+  for (int r = 0; r < job.realizations; ++r) {
+    jj.salt = kGolden * (r + 1);
+    kern.jitter(jj, jo);
+    uint32_t* n0 = ws.proj[0].scount[r].data();
+    uint32_t* n1 = ws.proj[1].scount[r].data();
+    uint32_t* n2 = ws.proj[2].scount[r].data();
+    double* s0 = ws.proj[0].ssum[r].data();
+    double* s1 = ws.proj[1].ssum[r].data();
+    double* s2 = ws.proj[2].ssum[r].data();
+    int lo[3] = {S, S, S}, hi[3] = {-1, -1, -1};
+    size_t inside = 0;
+    for (int i = 0; i < m; ++i) {
+      const int a = jo.c0[i];
+      if (a < 0) continue;
+      const int b = jo.c1[i], c = jo.c2[i];
+      const int q0 = (S - 1 - a) * S + b, q1 = (S - 1 - c) * S + b, q2 = (S - 1 - c) * S + a;
+      ++n0[q0];
+      s0[q0] += jo.v0[i];
+      ++n1[q1];
+      s1[q1] += jo.v1[i];
+      ++n2[q2];
+      s2[q2] += jo.v2[i];
+      lo[0] = std::min(lo[0], a);
+      hi[0] = std::max(hi[0], a);
+      lo[1] = std::min(lo[1], b);
+      hi[1] = std::max(hi[1], b);
+      lo[2] = std::min(lo[2], c);
+      hi[2] = std::max(hi[2], c);
+      ++inside;
+    }
+    if (r == 0) added = inside;
+    if (hi[0] < 0) continue;  // nothing inside: the boxes stay empty
+    // Rows from the first cell coordinate (flipped), columns from the second.
+    ws.proj[0].sbox[r] = {S - 1 - hi[0], S - 1 - lo[0], lo[1], hi[1]};
+    ws.proj[1].sbox[r] = {S - 1 - hi[2], S - 1 - lo[2], lo[1], hi[1]};
+    ws.proj[2].sbox[r] = {S - 1 - hi[2], S - 1 - lo[2], lo[0], hi[0]};
+  }
   return added;
 }
 
 void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, float* plane,
                       float* out, bool zero) {
-  const int S = st.size, pixels = S * S;
+  const int S = st.size, P = S + 2, pixels = S * S;
   const int R = job.realizations;
   Projection& pr = ws.proj[p];
-  const int* pad_of = ws.pad_of.data();
   for (int r = 0; r < R; ++r) {
     float* img = R == 1 ? out : ws.images.data() + static_cast<size_t>(r) * pixels;
-    if (!zero) {
-      float top = 0;
-      for (int cell : pr.stouched[r]) {
-        const float mean = static_cast<float>(pr.ssum[r][cell] / pr.scount[r][cell]);
-        plane[pad_of[cell]] = mean;
-        top = std::max(top, mean);
-      }
-      for (int cell : pr.stouched[r]) plane[pad_of[cell]] = top - plane[pad_of[cell]];
+    const image_ops::Box b = pr.sbox[r];
+    uint32_t* cnt = pr.scount[r].data();
+    double* sum = pr.ssum[r].data();
+    if (b.r0 <= b.r1) {
+      const float top =
+          occlusion_kernels().occlusion_plane(cnt, sum, S, b.r0, b.r1, b.c0, b.c1, plane);
       const float* in = plane;
-      image_ops::dilate_scale(&in, 1, S, touched_box(pr.stouched[r], ws, S), &img);
+      if (!zero) image_ops::dilate_scale(&in, 1, S, b, &img, top);
+      for (int y = b.r0; y <= b.r1; ++y)
+        std::fill(plane + (y + 1) * P + b.c0 + 1, plane + (y + 1) * P + b.c1 + 2, 0.f);
+    } else if (!zero) {
+      std::fill(img, img + pixels, 0.f);
     }
-    for (int cell : pr.stouched[r]) {
-      plane[pad_of[cell]] = 0.f;
-      pr.ssum[r][cell] = 0.0;
-      pr.scount[r][cell] = 0;
-    }
-    pr.stouched[r].clear();
+    pr.sbox[r] = {1 << 30, -1, 1 << 30, -1};
   }
   if (zero || R == 1) return;
   const float* im = ws.images.data();
@@ -279,6 +296,5 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
     out[i] = v[R / 2];
   }
 }
-
 }  // namespace grasp_detail
 }  // namespace dome

@@ -1,5 +1,7 @@
 #include "dome/encoders/proposal_maps.hpp"
 
+#include <emmintrin.h>  // SSE2 streaming stores: baseline x86-64
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -172,6 +174,22 @@ std::vector<float> ThreeViewMaps::map(int view) const {
   return out;
 }
 
+namespace {
+
+constexpr size_t kStreamBytes = size_t(8) << 20;
+
+// rows x rows floats from a map with row stride `stride` into a contiguous,
+// 16-byte aligned window (rows % 4 == 0), bypassing the caches.
+void copy_rows_streaming(const float* src, int stride, float* dst, int rows) {
+  for (int r = 0; r < rows; ++r) {
+    const float* s = src + static_cast<size_t>(r) * stride;
+    float* d = dst + static_cast<size_t>(r) * rows;
+    for (int j = 0; j < rows; j += 4) _mm_stream_ps(d + j, _mm_loadu_ps(s + j));
+  }
+}
+
+}  // namespace
+
 CropStats ThreeViewMaps::crop(const std::vector<Eigen::Vector3d>& samples, Tensor& batch,
                               ThreadPool& pool) const {
   const int c = params_.crop_size, N = static_cast<int>(samples.size());
@@ -182,6 +200,12 @@ CropStats ThreeViewMaps::crop(const std::vector<Eigen::Vector3d>& samples, Tenso
   CropStats stats;
   stats.samples = samples.size();
   stats.flags.assign(samples.size(), 0);
+  // A batch much larger than the caches is written with streaming stores:
+  // no read of the destination lines and no eviction of the maps, about
+  // twice the copy rate. Smaller batches stay cached for the network.
+  const size_t bytes = sizeof(float) * batch.size();
+  const bool stream =
+      bytes >= kStreamBytes && c % 4 == 0 && reinterpret_cast<uintptr_t>(batch.data()) % 16 == 0;
   pool.parallel_for(N, [&](int n, int) {
     float* out = batch.item(n);
     for (int v = 0; v < 3; ++v) {
@@ -194,10 +218,15 @@ CropStats ThreeViewMaps::crop(const std::vector<Eigen::Vector3d>& samples, Tenso
       }
       // Padded map: the window's top-left is (row, col) in padded coordinates.
       const float* src = maps_[v].data() + static_cast<size_t>(row) * padded_ + col;
-      for (int r = 0; r < c; ++r)
-        std::memcpy(dst + static_cast<size_t>(r) * c, src + static_cast<size_t>(r) * padded_,
-                    sizeof(float) * c);
+      if (stream) {
+        copy_rows_streaming(src, padded_, dst, c);
+      } else {
+        for (int r = 0; r < c; ++r)
+          std::memcpy(dst + static_cast<size_t>(r) * c, src + static_cast<size_t>(r) * padded_,
+                      sizeof(float) * c);
+      }
     }
+    if (stream) _mm_sfence();  // streaming stores are weakly ordered
   });
   for (uint8_t f : stats.flags) stats.outside += f;
   return stats;

@@ -1,0 +1,93 @@
+// The inner loops of the occlusion channels (occlusion.cpp), written once as
+// plain loops the compiler vectorizes (occlusion_kernels.inc) and compiled for
+// baseline x86-64, AVX2 and AVX-512 (occlusion_kernels*.cpp). All arithmetic is
+// separate IEEE multiplies and adds (no fused multiply-add, see the .inc), so
+// every ISA path produces the same bits; tests/encoders/occlusion_kernels_test
+// compares them on random data. Internal to the encoders.
+#pragma once
+
+#include <cstdint>
+
+#include "dome/engine/isa.hpp"
+
+namespace dome::grasp_detail {
+
+// Casting rays from points (world coordinates, float) along `ray` (world) in
+// `steps` evenly spaced steps U = u[k], into a box of 3D voxels.
+struct RayJob {
+  const float* x;  // n points
+  const float* y;
+  const float* z;
+  int n;
+  // Hand frame of the candidate: h = R (p - s); the ray in the hand frame is
+  // ray_h; only steps whose position may lie in [elo, ehi] (hand frame) are
+  // marked (a conservative float clip widened by two steps).
+  float R[3][3];
+  float s[3];
+  float ray_h[3];
+  float elo[3], ehi[3];
+  // Exact marks: voxel (trunc((p + u[k] * ray) / h)) - lat_lo, world double.
+  double ray[3];
+  double inv_h;
+  const double* u;
+  int steps;
+  int lat_lo[3], dims[3];  // voxel box; marks outside it are dropped
+  uint8_t slot;            // camera slot a: a voxel at a becomes a + 1
+};
+
+// Occluded voxels (integer world lattice indices and their 64-bit keys) ->
+// one jitter realization's cells: c0[i] = -1 if voxel i's shifted corner is
+// outside the cuboid, else its cells along hand x, y, z and the values
+// e_z / size_z, e_x / size_x, e_y / size_y of the three projections.
+struct JitterJob {
+  const int32_t* gx;
+  const int32_t* gy;
+  const int32_t* gz;
+  const uint64_t* key;
+  int n;
+  double R[3][3], s[3], h;
+  double jh[3];         // corner shift per unit of the normal quantile
+  const double* table;  // 1024 normal quantiles
+  uint64_t salt;        // kGolden * (realization + 1)
+  double x0, x1, y0, y1, z0, z1;
+  double k0, k1, k2, iu0, iu1, iu2;
+  int size;
+};
+
+struct JitterOut {
+  int32_t* c0;
+  int32_t* c1;
+  int32_t* c2;
+  double* v0;
+  double* v1;
+  double* v2;
+  double* g;  // scratch, n
+};
+
+struct OcclusionKernels {
+  // Marks the voxels of job's rays in vox (dims[0] fastest) following the
+  // camera-slot rule; `scratch` holds at least 2 * n + steps + 16 int32.
+  void (*mark_rays)(const RayJob& job, uint8_t* vox, int32_t* scratch);
+  void (*jitter)(const JitterJob& job, const JitterOut& out);
+  // One realization's "max mean - mean" plane of the cells in rows r0..r1,
+  // columns c0..c1 (cells row-major, S per row) into a zero padded plane
+  // (stride S + 2, pixel (y, x) at (y + 1) * (S + 2) + x + 1); clears those
+  // sums and counts; returns the largest value written.
+  float (*occlusion_plane)(uint32_t* count, double* sum, int S, int r0, int r1, int c0, int c1,
+                           float* plane);
+};
+
+const OcclusionKernels& occlusion_kernels(Isa isa);
+const OcclusionKernels& occlusion_kernels();  // for active_isa()
+
+namespace occlusion_scalar {
+const OcclusionKernels& kernels();
+}
+namespace occlusion_avx2 {
+const OcclusionKernels& kernels();
+}
+namespace occlusion_avx512 {
+const OcclusionKernels& kernels();
+}
+
+}  // namespace dome::grasp_detail

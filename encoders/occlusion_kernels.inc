@@ -1,0 +1,198 @@
+// Bodies of the occlusion kernels (contract in occlusion_kernels.hpp), plain
+// loops written so that the compiler vectorizes them; included once per ISA
+// inside its own namespace (occlusion_kernels.cpp, _avx2.cpp, _avx512.cpp).
+// Nothing from the standard library is used: an inline std function
+// instantiated with AVX-512 flags could be picked by the linker for baseline
+// code. The including file turns off fused multiply-add contraction so that
+// every path rounds alike.
+
+namespace {
+
+inline float min_f(float a, float b) { return a < b ? a : b; }
+inline float max_f(float a, float b) { return a > b ? a : b; }
+inline float abs_f(float a) { return a < 0 ? -a : a; }
+inline int min_i(int a, int b) { return a < b ? a : b; }
+inline int max_i(int a, int b) { return a > b ? a : b; }
+
+// splitmix64's finalizer (occlusion.cpp's mix).
+inline uint64_t mix64(uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
+  const int n = j.n;
+  int32_t* __restrict kb = scratch;
+  int32_t* __restrict ke = scratch + n;
+  int32_t* __restrict idx = scratch + 2 * n;
+  // Clip each ray p + t * ray, t in [0, 1], to [elo, ehi] in float; an axis
+  // the ray is parallel to gets a huge inverse (inside: no limit, outside:
+  // t0 > 1). Step k sits at t = (k + 0.5) / K; truncation and two extra steps
+  // on each side make the range conservative.
+  float inv[3];
+  for (int a = 0; a < 3; ++a) inv[a] = abs_f(j.ray_h[a]) > 1e-30f ? 1.f / j.ray_h[a] : 1e30f;
+  const float K = static_cast<float>(j.steps);
+  const int last = j.steps - 1;
+  const float* __restrict X = j.x;
+  const float* __restrict Y = j.y;
+  const float* __restrict Z = j.z;
+  // Scalars, not arrays: the vectorizer keeps them in registers.
+  const float r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
+  const float r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
+  const float r20 = j.R[2][0], r21 = j.R[2][1], r22 = j.R[2][2];
+  const float lo0 = j.elo[0], lo1 = j.elo[1], lo2 = j.elo[2];
+  const float hi0 = j.ehi[0], hi1 = j.ehi[1], hi2 = j.ehi[2];
+  const float iv0 = inv[0], iv1 = inv[1], iv2 = inv[2];
+  const float sx = j.s[0], sy = j.s[1], sz = j.s[2];
+  for (int i = 0; i < n; ++i) {
+    const float dx = X[i] - sx, dy = Y[i] - sy, dz = Z[i] - sz;
+    const float p0 = r00 * dx + r01 * dy + r02 * dz;
+    const float p1 = r10 * dx + r11 * dy + r12 * dz;
+    const float p2 = r20 * dx + r21 * dy + r22 * dz;
+    const float a0 = (lo0 - p0) * iv0, b0 = (hi0 - p0) * iv0;
+    const float a1 = (lo1 - p1) * iv1, b1 = (hi1 - p1) * iv1;
+    const float a2 = (lo2 - p2) * iv2, b2 = (hi2 - p2) * iv2;
+    const float t0 = max_f(max_f(0.f, min_f(a0, b0)), max_f(min_f(a1, b1), min_f(a2, b2)));
+    const float t1 = min_f(min_f(1.f, max_f(a0, b0)), min_f(max_f(a1, b1), max_f(a2, b2)));
+    // t0 > t1: the ray misses (an empty range 1..0).
+    const int miss = t0 > t1;
+    const int b = max_i(0, static_cast<int>(t0 * K - 0.5f) - 2);
+    const int e = min_i(last, static_cast<int>(t1 * K - 0.5f) + 2);
+    kb[i] = b | miss;
+    ke[i] = e * (1 - miss);
+  }
+  const double rx = j.ray[0], ry = j.ray[1], rz = j.ray[2], ih = j.inv_h;
+  const int l0 = j.lat_lo[0], l1 = j.lat_lo[1], l2 = j.lat_lo[2];
+  const unsigned d0 = static_cast<unsigned>(j.dims[0]), d1 = static_cast<unsigned>(j.dims[1]),
+                 d2 = static_cast<unsigned>(j.dims[2]);
+  const uint8_t slot = j.slot, next = static_cast<uint8_t>(j.slot + 1);
+  for (int i = 0; i < n; ++i) {
+    const int m = ke[i] - kb[i] + 1;
+    if (m <= 0) continue;
+    const double px = X[i], py = Y[i], pz = Z[i];
+    const double* __restrict u = j.u + kb[i];
+    for (int t = 0; t < m; ++t) {
+      const int ix = static_cast<int>((px + u[t] * rx) * ih) - l0;
+      const int iy = static_cast<int>((py + u[t] * ry) * ih) - l1;
+      const int iz = static_cast<int>((pz + u[t] * rz) * ih) - l2;
+      const bool ok = (static_cast<unsigned>(ix) < d0) & (static_cast<unsigned>(iy) < d1) &
+                      (static_cast<unsigned>(iz) < d2);
+      idx[t] = ok ? (iz * static_cast<int>(d1) + iy) * static_cast<int>(d0) + ix : -1;
+    }
+    for (int t = 0; t < m; ++t) {
+      if (idx[t] < 0) continue;
+      uint8_t& v = vox[idx[t]];
+      v = v == slot ? next : v;
+    }
+  }
+}
+
+__attribute__((noinline)) void quantiles(const uint64_t* __restrict key, int n, uint64_t salt,
+                                         const double* __restrict table, double* __restrict g) {
+  for (int i = 0; i < n; ++i) g[i] = table[mix64(key[i] + salt) >> 54];
+}
+
+// The voxels' low corners in the hand frame (as Setup::to_hand), shifted by
+// their quantiles g along jh (as occlusion_jitter), and their cells.
+__attribute__((noinline)) void corners(const JitterJob& j, const double* __restrict g,
+                                       int32_t* __restrict c0, int32_t* __restrict c1,
+                                       int32_t* __restrict c2, double* __restrict v0,
+                                       double* __restrict v1, double* __restrict v2) {
+  const int n = j.n, S = j.size;
+  const int32_t* __restrict gx = j.gx;
+  const int32_t* __restrict gy = j.gy;
+  const int32_t* __restrict gz = j.gz;
+  // Scalars, not arrays: the vectorizer keeps them in registers.
+  const double r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
+  const double r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
+  const double r20 = j.R[2][0], r21 = j.R[2][1], r22 = j.R[2][2];
+  const double s0 = j.s[0], s1 = j.s[1], s2 = j.s[2];
+  const double jh0 = j.jh[0], jh1 = j.jh[1], jh2 = j.jh[2];
+  const double h = j.h, x0 = j.x0, x1 = j.x1, y0 = j.y0, y1 = j.y1, z0 = j.z0, z1 = j.z1;
+  const double k0 = j.k0, k1 = j.k1, k2 = j.k2, iu0 = j.iu0, iu1 = j.iu1, iu2 = j.iu2;
+  for (int i = 0; i < n; ++i) {
+    const double dx = gx[i] * h - s0, dy = gy[i] * h - s1, dz = gz[i] * h - s2;
+    const double qx = (r00 * dx + r01 * dy + r02 * dz) + g[i] * jh0;
+    const double qy = (r10 * dx + r11 * dy + r12 * dz) + g[i] * jh1;
+    const double qz = (r20 * dx + r21 * dy + r22 * dz) + g[i] * jh2;
+    // & rather than &&: every comparison is made, so the loop has no branch.
+    const bool inside = (qx > x0) & (qx < x1) & (qy > y0) & (qy < y1) & (qz > z0) & (qz < z1);
+    const double e0 = qx - x0, e1 = qy - y0, e2 = qz - z0;
+    // Occlusion points are Dome's own jittered points: plain truncation
+    // gives their cells (no border fallback). The voxels are within a few
+    // centimetres of the cuboid, so the conversions stay in range.
+    c0[i] = min_i(static_cast<int>(e0 * k0), S - 1) | -static_cast<int>(!inside);
+    c1[i] = min_i(static_cast<int>(e1 * k1), S - 1);
+    c2[i] = min_i(static_cast<int>(e2 * k2), S - 1);
+    v0[i] = e2 * iu2;
+    v1[i] = e0 * iu0;
+    v2[i] = e1 * iu1;
+  }
+}
+
+void jitter(const JitterJob& j, const JitterOut& o) {
+  // The quantiles first (integer hashing and a table lookup), then the
+  // geometry: two simple loops vectorize where one would not.
+  quantiles(j.key, j.n, j.salt, j.table, o.g);
+  corners(j, o.g, o.c0, o.c1, o.c2, o.v0, o.v1, o.v2);
+}
+
+// One realization's "max mean - mean" plane over the box of cells with
+// points (row-major cells of S, padded plane of stride S + 2 with a one-pixel
+// border); clears the box's sums and counts. Returns the plane's largest value.
+// Non-negative floats order like their bit patterns: the maxima below are
+// integer reductions, which vectorize (float ones would need -ffast-math).
+typedef int32_t __attribute__((may_alias)) float_bits;
+
+inline float max_non_negative(const float* v, int n, int32_t start) {
+  const float_bits* __restrict b = reinterpret_cast<const float_bits*>(v);
+  int32_t m = start;
+  for (int x = 0; x < n; ++x) m = max_i(m, b[x]);
+  float f;
+  __builtin_memcpy(&f, &m, sizeof f);
+  return f;
+}
+
+float occlusion_plane(uint32_t* cnt, double* sum, int S, int r0, int r1, int c0, int c1,
+                      float* plane) {
+  const int P = S + 2, w = c1 - c0 + 1;
+  // An empty cell has sum 0, so its "mean" is 0 and cannot raise the top.
+  int32_t top_bits = 0;
+  for (int y = r0; y <= r1; ++y) {
+    const uint32_t* __restrict cr = cnt + y * S + c0;
+    const double* __restrict sr = sum + y * S + c0;
+    float* __restrict pr = plane + (y + 1) * P + c0 + 1;
+    for (int x = 0; x < w; ++x) {
+      const int c = static_cast<int>(cr[x]);
+      pr[x] = static_cast<float>(sr[x] / static_cast<double>(c > 0 ? c : 1));
+    }
+    const float t = max_non_negative(pr, w, top_bits);
+    __builtin_memcpy(&top_bits, &t, sizeof t);
+  }
+  float top;
+  __builtin_memcpy(&top, &top_bits, sizeof top);
+  int32_t most_bits = 0;
+  for (int y = r0; y <= r1; ++y) {
+    uint32_t* __restrict cr = cnt + y * S + c0;
+    double* __restrict sr = sum + y * S + c0;
+    float* __restrict pr = plane + (y + 1) * P + c0 + 1;
+    for (int x = 0; x < w; ++x) {
+      pr[x] = cr[x] > 0 ? top - pr[x] : 0.f;
+      cr[x] = 0;
+      sr[x] = 0.0;
+    }
+    const float t = max_non_negative(pr, w, most_bits);
+    __builtin_memcpy(&most_bits, &t, sizeof t);
+  }
+  float most;
+  __builtin_memcpy(&most, &most_bits, sizeof most);
+  return most;
+}
+
+}  // namespace
+
+const OcclusionKernels& kernels() {
+  static const OcclusionKernels k{&mark_rays, &jitter, &occlusion_plane};
+  return k;
+}

@@ -1,0 +1,10 @@
+// AVX-512 build of the occlusion kernels (occlusion_kernels.inc). Fused
+// multiply-add contraction is off: the results must equal the baseline path's.
+#include "dome/encoders/occlusion_kernels.hpp"
+
+namespace dome::grasp_detail::occlusion_avx512 {
+
+#pragma GCC optimize("fp-contract=off")
+#include "occlusion_kernels.inc"
+
+}  // namespace dome::grasp_detail::occlusion_avx512
