@@ -110,9 +110,9 @@ struct Projection {
     hsum.assign(cells, 0.0);
     count.assign(cells, 0);
     touched.reserve(cells);
-    for (int r = 0; r < realizations; ++r) {
-      ssum[r].assign(cells, 0.0);
-      scount[r].assign(cells, 0);
+    for (int r = 0; r < realizations; ++r) {  // + 16 dummy cells
+      ssum[r].assign(cells + 16, 0.0);
+      scount[r].assign(cells + 16, 0);
       sbox[r] = {1 << 30, -1, 1 << 30, -1};
     }
   }
@@ -129,9 +129,9 @@ struct Workspace {
   std::vector<float> ray_x, ray_y, ray_z;
   std::vector<int32_t> ray_scratch;
   std::vector<uint8_t> vox;
-  std::vector<int32_t> vx, vy, vz, c0, c1, c2;
+  std::vector<int32_t> vx, vy, vz, q0, q1, q2, c0, c1, c2;
   std::vector<uint64_t> vkey;
-  std::vector<double> v0, v1, v2, vg;
+  std::vector<double> hx, hy, hz, v0, v1, v2, vg;
   std::vector<double> steps;  // U_k
 };
 

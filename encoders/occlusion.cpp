@@ -106,9 +106,9 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   if (active == 0) return 0;
 
   const int K = job.steps;
-  if (static_cast<int>(ws.steps.size()) != K) {
-    ws.steps.resize(K);
-    for (int k = 0; k < K; ++k) ws.steps[k] = (k + 0.5) / K;
+  if (static_cast<int>(ws.steps.size()) != K + 16) {
+    ws.steps.resize(K + 16);  // + 16 padding entries for whole vectors
+    for (int k = 0; k < K + 16; ++k) ws.steps[k] = (std::min(k, K - 1) + 0.5) / K;
   }
   const OcclusionKernels& kern = occlusion_kernels();
   RayJob rj{};
@@ -156,51 +156,65 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   }
 
   // The occluded voxels, in box order (z, y, x); every touched byte is reset.
-  ws.vx.clear();
-  ws.vy.clear();
-  ws.vz.clear();
-  ws.vkey.clear();
-  uint8_t* vox = ws.vox.data();
-  for (int iz = 0; iz < dims[2]; ++iz)
-    for (int iy = 0; iy < dims[1]; ++iy) {
-      uint8_t* row = vox + (static_cast<size_t>(iz) * dims[1] + iy) * dims[0];
-      for (int x8 = 0; x8 < dims[0]; x8 += 8) {
-        uint64_t word;
-        std::memcpy(&word, row + x8, 8);  // the 8 bytes of slack keep this in range
-        if (!word) continue;
-        for (int ix = x8; ix < std::min(x8 + 8, dims[0]); ++ix) {
-          const uint8_t v = row[ix];
-          if (!v) continue;
-          row[ix] = 0;
-          if (v != active) continue;
-          const int gx = lat_lo[0] + ix, gy = lat_lo[1] + iy, gz = lat_lo[2] + iz;
-          ws.vx.push_back(gx);
-          ws.vy.push_back(gy);
-          ws.vz.push_back(gz);
-          ws.vkey.push_back(voxel_key(gx, gy, gz));
+  if (ws.vx.size() < nvox) {
+    for (auto* v : {&ws.vx, &ws.vy, &ws.vz}) v->resize(nvox);
+  }
+  int m = 0;
+  {
+    int32_t *ox = ws.vx.data(), *oy = ws.vy.data(), *oz = ws.vz.data();
+    uint8_t* vox = ws.vox.data();
+    const uint8_t want = static_cast<uint8_t>(active);
+    for (int iz = 0; iz < dims[2]; ++iz)
+      for (int iy = 0; iy < dims[1]; ++iy) {
+        uint8_t* row = vox + (static_cast<size_t>(iz) * dims[1] + iy) * dims[0];
+        for (int x8 = 0; x8 < dims[0]; x8 += 8) {
+          uint64_t word;
+          std::memcpy(&word, row + x8, 8);  // the 8 bytes of slack keep this in range
+          if (!word) continue;
+          const int len = std::min(8, dims[0] - x8);
+          if (len == 8) {
+            const uint64_t zero = 0;
+            std::memcpy(row + x8, &zero, 8);  // one store, not a memset call
+          } else {
+            std::memset(row + x8, 0, len);  // this row's bytes only
+          }
+          // Branch-free compaction of the bytes equal to `active`.
+          for (int k = 0; k < len; ++k, word >>= 8) {
+            ox[m] = x8 + k;
+            oy[m] = iy;
+            oz[m] = iz;
+            m += (word & 0xff) == want;
+          }
         }
       }
-    }
-  const int m = static_cast<int>(ws.vx.size());
-  if (m == 0) return 0;
-  if (static_cast<int>(ws.c0.size()) < m) {
-    for (auto* v : {&ws.c0, &ws.c1, &ws.c2}) v->resize(m);
-    for (auto* v : {&ws.v0, &ws.v1, &ws.v2, &ws.vg}) v->resize(m);
   }
+  if (m == 0) return 0;
+  if (static_cast<int>(ws.q0.size()) < m) {
+    for (auto* v : {&ws.q0, &ws.q1, &ws.q2, &ws.c0, &ws.c1, &ws.c2}) v->resize(m);
+    for (auto* v : {&ws.v0, &ws.v1, &ws.v2, &ws.vg, &ws.hx, &ws.hy, &ws.hz}) v->resize(m);
+    ws.vkey.resize(m);
+  }
+  VoxelJob vj{};
+  vj.ix = ws.vx.data();
+  vj.iy = ws.vy.data();
+  vj.iz = ws.vz.data();
+  vj.n = m;
+  for (int a = 0; a < 3; ++a) {
+    vj.lat_lo[a] = lat_lo[a];
+    for (int b = 0; b < 3; ++b) vj.R[a][b] = st.R[a][b];
+    vj.s[a] = st.s[a];
+  }
+  vj.h = h;
+  kern.corners(vj, {ws.hx.data(), ws.hy.data(), ws.hz.data(), ws.vkey.data()});
 
   JitterJob jj{};
-  jj.gx = ws.vx.data();
-  jj.gy = ws.vy.data();
-  jj.gz = ws.vz.data();
+  jj.hx = ws.hx.data();
+  jj.hy = ws.hy.data();
+  jj.hz = ws.hz.data();
   jj.key = ws.vkey.data();
   jj.n = m;
-  for (int a = 0; a < 3; ++a) {
-    for (int b = 0; b < 3; ++b) jj.R[a][b] = st.R[a][b];
-    jj.s[a] = st.s[a];
-    // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame.
-    jj.jh[a] = kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]);
-  }
-  jj.h = h;
+  // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame.
+  for (int a = 0; a < 3; ++a) jj.jh[a] = kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]);
   jj.table = normal_table().data();
   jj.x0 = st.x0;
   jj.x1 = st.x1;
@@ -215,46 +229,47 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   jj.iu1 = st.iu1;
   jj.iu2 = st.iu2;
   jj.size = st.size;
-  const JitterOut jo{ws.c0.data(), ws.c1.data(), ws.c2.data(), ws.v0.data(),
-                     ws.v1.data(), ws.v2.data(), ws.vg.data()};
-  const int S = st.size;
+  int32_t range[7];
+  const JitterOut jo{ws.q0.data(), ws.q1.data(), ws.q2.data(), ws.v0.data(),
+                     ws.v1.data(), ws.v2.data(), ws.c0.data(), ws.c1.data(),
+                     ws.c2.data(), ws.vg.data(), range};
+  const int S = st.size, dummy = S * S;
   size_t added = 0;
   for (int r = 0; r < job.realizations; ++r) {
     jj.salt = kGolden * (r + 1);
     kern.jitter(jj, jo);
+    if (r == 0) added = static_cast<size_t>(range[6]);
+    if (range[6] == 0) continue;  // nothing inside: the boxes stay empty
     uint32_t* n0 = ws.proj[0].scount[r].data();
     uint32_t* n1 = ws.proj[1].scount[r].data();
     uint32_t* n2 = ws.proj[2].scount[r].data();
     double* s0 = ws.proj[0].ssum[r].data();
     double* s1 = ws.proj[1].ssum[r].data();
     double* s2 = ws.proj[2].ssum[r].data();
-    int lo[3] = {S, S, S}, hi[3] = {-1, -1, -1};
-    size_t inside = 0;
+    // Branch-free: points outside the cuboid go to the dummy cells. One
+    // projection at a time keeps its sums and counts in the L1 cache.
     for (int i = 0; i < m; ++i) {
-      const int a = jo.c0[i];
-      if (a < 0) continue;
-      const int b = jo.c1[i], c = jo.c2[i];
-      const int q0 = (S - 1 - a) * S + b, q1 = (S - 1 - c) * S + b, q2 = (S - 1 - c) * S + a;
-      ++n0[q0];
-      s0[q0] += jo.v0[i];
-      ++n1[q1];
-      s1[q1] += jo.v1[i];
-      ++n2[q2];
-      s2[q2] += jo.v2[i];
-      lo[0] = std::min(lo[0], a);
-      hi[0] = std::max(hi[0], a);
-      lo[1] = std::min(lo[1], b);
-      hi[1] = std::max(hi[1], b);
-      lo[2] = std::min(lo[2], c);
-      hi[2] = std::max(hi[2], c);
-      ++inside;
+      ++n0[jo.q0[i]];
+      s0[jo.q0[i]] += jo.v0[i];
     }
-    if (r == 0) added = inside;
-    if (hi[0] < 0) continue;  // nothing inside: the boxes stay empty
+    for (int i = 0; i < m; ++i) {
+      ++n1[jo.q1[i]];
+      s1[jo.q1[i]] += jo.v1[i];
+    }
+    for (int i = 0; i < m; ++i) {
+      ++n2[jo.q2[i]];
+      s2[jo.q2[i]] += jo.v2[i];
+    }
+    for (int d = dummy; d < dummy + 16; ++d) {
+      n0[d] = n1[d] = n2[d] = 0;
+      s0[d] = s1[d] = s2[d] = 0.0;
+    }
     // Rows from the first cell coordinate (flipped), columns from the second.
-    ws.proj[0].sbox[r] = {S - 1 - hi[0], S - 1 - lo[0], lo[1], hi[1]};
-    ws.proj[1].sbox[r] = {S - 1 - hi[2], S - 1 - lo[2], lo[1], hi[1]};
-    ws.proj[2].sbox[r] = {S - 1 - hi[2], S - 1 - lo[2], lo[0], hi[0]};
+    const int lo0 = range[0], hi0 = range[1], lo1 = range[2], hi1 = range[3], lo2 = range[4],
+              hi2 = range[5];
+    ws.proj[0].sbox[r] = {S - 1 - hi0, S - 1 - lo0, lo1, hi1};
+    ws.proj[1].sbox[r] = {S - 1 - hi2, S - 1 - lo2, lo1, hi1};
+    ws.proj[2].sbox[r] = {S - 1 - hi2, S - 1 - lo2, lo0, hi0};
   }
   return added;
 }

@@ -29,23 +29,40 @@ struct RayJob {
   // Exact marks: voxel (trunc((p + u[k] * ray) / h)) - lat_lo, world double.
   double ray[3];
   double inv_h;
-  const double* u;
+  const double* u;  // steps + 16 entries (the last 16 repeat u[steps - 1])
   int steps;
   int lat_lo[3], dims[3];  // voxel box; marks outside it are dropped
   uint8_t slot;            // camera slot a: a voxel at a becomes a + 1
 };
 
-// Occluded voxels (integer world lattice indices and their 64-bit keys) ->
-// one jitter realization's cells: c0[i] = -1 if voxel i's shifted corner is
-// outside the cuboid, else its cells along hand x, y, z and the values
+// Occluded voxels (indices in the voxel box) -> their world lattice keys and
+// low corners in the hand frame.
+struct VoxelJob {
+  const int32_t* ix;
+  const int32_t* iy;
+  const int32_t* iz;
+  int n;
+  int lat_lo[3];
+  double R[3][3], s[3], h;
+};
+
+struct VoxelOut {
+  double* hx;
+  double* hy;
+  double* hz;
+  uint64_t* key;
+};
+
+// One jitter realization: each corner shifted by its quantile along jh; its
+// cells in the three projections, q_p = row * size + col (size * size + i % 16
+// if the shifted corner is outside the cuboid: dummy cells), and the values
 // e_z / size_z, e_x / size_x, e_y / size_y of the three projections.
 struct JitterJob {
-  const int32_t* gx;
-  const int32_t* gy;
-  const int32_t* gz;
+  const double* hx;
+  const double* hy;
+  const double* hz;
   const uint64_t* key;
   int n;
-  double R[3][3], s[3], h;
   double jh[3];         // corner shift per unit of the normal quantile
   const double* table;  // 1024 normal quantiles
   uint64_t salt;        // kGolden * (realization + 1)
@@ -55,19 +72,26 @@ struct JitterJob {
 };
 
 struct JitterOut {
-  int32_t* c0;
-  int32_t* c1;
-  int32_t* c2;
+  int32_t* q0;
+  int32_t* q1;
+  int32_t* q2;
   double* v0;
   double* v1;
   double* v2;
-  double* g;  // scratch, n
+  int32_t* c0;  // scratch, n each
+  int32_t* c1;
+  int32_t* c2;
+  double* g;
+  // Inside points: min, max of the cell along hand x, y, z; their count.
+  int32_t* range;  // 7
 };
 
 struct OcclusionKernels {
-  // Marks the voxels of job's rays in vox (dims[0] fastest) following the
-  // camera-slot rule; `scratch` holds at least 2 * n + steps + 16 int32.
+  // Marks the voxels of job's rays in vox (dims[0] fastest; one slack byte
+  // past the box, left 0) following the camera-slot rule; `scratch` holds at
+  // least 2 * n + steps + 16 int32.
   void (*mark_rays)(const RayJob& job, uint8_t* vox, int32_t* scratch);
+  void (*corners)(const VoxelJob& job, const VoxelOut& out);
   void (*jitter)(const JitterJob& job, const JitterOut& out);
   // One realization's "max mean - mean" plane of the cells in rows r0..r1,
   // columns c0..c1 (cells row-major, S per row) into a zero padded plane

@@ -67,24 +67,62 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
   const unsigned d0 = static_cast<unsigned>(j.dims[0]), d1 = static_cast<unsigned>(j.dims[1]),
                  d2 = static_cast<unsigned>(j.dims[2]);
   const uint8_t slot = j.slot, next = static_cast<uint8_t>(j.slot + 1);
+  const int dummy = j.dims[0] * j.dims[1] * j.dims[2];  // a slack byte past the box
   for (int i = 0; i < n; ++i) {
     const int m = ke[i] - kb[i] + 1;
     if (m <= 0) continue;
     const double px = X[i], py = Y[i], pz = Z[i];
     const double* __restrict u = j.u + kb[i];
-    for (int t = 0; t < m; ++t) {
+    // Whole vectors: the range is rounded up to 16 steps (u has 16 padding
+    // entries), the extra lanes go to the dummy byte.
+    const int m16 = (m + 15) & ~15;
+    for (int t = 0; t < m16; ++t) {
       const int ix = static_cast<int>((px + u[t] * rx) * ih) - l0;
       const int iy = static_cast<int>((py + u[t] * ry) * ih) - l1;
       const int iz = static_cast<int>((pz + u[t] * rz) * ih) - l2;
       const bool ok = (static_cast<unsigned>(ix) < d0) & (static_cast<unsigned>(iy) < d1) &
-                      (static_cast<unsigned>(iz) < d2);
-      idx[t] = ok ? (iz * static_cast<int>(d1) + iy) * static_cast<int>(d0) + ix : -1;
+                      (static_cast<unsigned>(iz) < d2) & (t < m);
+      idx[t] = ok ? (iz * static_cast<int>(d1) + iy) * static_cast<int>(d0) + ix : dummy;
     }
-    for (int t = 0; t < m; ++t) {
-      if (idx[t] < 0) continue;
-      uint8_t& v = vox[idx[t]];
-      v = v == slot ? next : v;
+    if (slot == 0) {  // the first (often only) camera: a plain store, no branch
+      for (int t = 0; t < m; ++t) vox[idx[t]] = 1;
+    } else {
+      for (int t = 0; t < m; ++t) {
+        if (idx[t] == dummy) continue;
+        uint8_t& v = vox[idx[t]];
+        v = v == slot ? next : v;
+      }
     }
+  }
+  vox[dummy] = 0;
+}
+
+void corners(const VoxelJob& j, const VoxelOut& o) {
+  const int n = j.n;
+  const int32_t* __restrict ix = j.ix;
+  const int32_t* __restrict iy = j.iy;
+  const int32_t* __restrict iz = j.iz;
+  double* __restrict hx = o.hx;
+  double* __restrict hy = o.hy;
+  double* __restrict hz = o.hz;
+  uint64_t* __restrict key = o.key;
+  // Scalars, not arrays: the vectorizer keeps them in registers.
+  const double r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
+  const double r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
+  const double r20 = j.R[2][0], r21 = j.R[2][1], r22 = j.R[2][2];
+  const double s0 = j.s[0], s1 = j.s[1], s2 = j.s[2], h = j.h;
+  const int l0 = j.lat_lo[0], l1 = j.lat_lo[1], l2 = j.lat_lo[2];
+  for (int i = 0; i < n; ++i) {
+    const int gx = ix[i] + l0, gy = iy[i] + l1, gz = iz[i] + l2;
+    // As occlusion.cpp's voxel_key.
+    key[i] = (static_cast<uint64_t>(static_cast<uint32_t>(gx)) << 42) ^
+             (static_cast<uint64_t>(static_cast<uint32_t>(gy)) << 21) ^
+             static_cast<uint64_t>(static_cast<uint32_t>(gz));
+    // As Setup::to_hand of the corner (gx, gy, gz) * h.
+    const double dx = gx * h - s0, dy = gy * h - s1, dz = gz * h - s2;
+    hx[i] = r00 * dx + r01 * dy + r02 * dz;
+    hy[i] = r10 * dx + r11 * dy + r12 * dz;
+    hz[i] = r20 * dx + r21 * dy + r22 * dz;
   }
 }
 
@@ -93,29 +131,23 @@ __attribute__((noinline)) void quantiles(const uint64_t* __restrict key, int n, 
   for (int i = 0; i < n; ++i) g[i] = table[mix64(key[i] + salt) >> 54];
 }
 
-// The voxels' low corners in the hand frame (as Setup::to_hand), shifted by
-// their quantiles g along jh (as occlusion_jitter), and their cells.
-__attribute__((noinline)) void corners(const JitterJob& j, const double* __restrict g,
-                                       int32_t* __restrict c0, int32_t* __restrict c1,
-                                       int32_t* __restrict c2, double* __restrict v0,
-                                       double* __restrict v1, double* __restrict v2) {
+// The corners shifted by their quantiles g along jh (as occlusion_jitter):
+// their cells along hand x, y, z (c0 = -1 outside the cuboid) and values.
+__attribute__((noinline)) void shifted_cells(const JitterJob& j, const double* __restrict g,
+                                             int32_t* __restrict c0, int32_t* __restrict c1,
+                                             int32_t* __restrict c2, double* __restrict v0,
+                                             double* __restrict v1, double* __restrict v2) {
   const int n = j.n, S = j.size;
-  const int32_t* __restrict gx = j.gx;
-  const int32_t* __restrict gy = j.gy;
-  const int32_t* __restrict gz = j.gz;
-  // Scalars, not arrays: the vectorizer keeps them in registers.
-  const double r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
-  const double r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
-  const double r20 = j.R[2][0], r21 = j.R[2][1], r22 = j.R[2][2];
-  const double s0 = j.s[0], s1 = j.s[1], s2 = j.s[2];
+  const double* __restrict hx = j.hx;
+  const double* __restrict hy = j.hy;
+  const double* __restrict hz = j.hz;
   const double jh0 = j.jh[0], jh1 = j.jh[1], jh2 = j.jh[2];
-  const double h = j.h, x0 = j.x0, x1 = j.x1, y0 = j.y0, y1 = j.y1, z0 = j.z0, z1 = j.z1;
+  const double x0 = j.x0, x1 = j.x1, y0 = j.y0, y1 = j.y1, z0 = j.z0, z1 = j.z1;
   const double k0 = j.k0, k1 = j.k1, k2 = j.k2, iu0 = j.iu0, iu1 = j.iu1, iu2 = j.iu2;
   for (int i = 0; i < n; ++i) {
-    const double dx = gx[i] * h - s0, dy = gy[i] * h - s1, dz = gz[i] * h - s2;
-    const double qx = (r00 * dx + r01 * dy + r02 * dz) + g[i] * jh0;
-    const double qy = (r10 * dx + r11 * dy + r12 * dz) + g[i] * jh1;
-    const double qz = (r20 * dx + r21 * dy + r22 * dz) + g[i] * jh2;
+    const double qx = hx[i] + g[i] * jh0;
+    const double qy = hy[i] + g[i] * jh1;
+    const double qz = hz[i] + g[i] * jh2;
     // & rather than &&: every comparison is made, so the loop has no branch.
     const bool inside = (qx > x0) & (qx < x1) & (qy > y0) & (qy < y1) & (qz > z0) & (qz < z1);
     const double e0 = qx - x0, e1 = qy - y0, e2 = qz - z0;
@@ -131,16 +163,52 @@ __attribute__((noinline)) void corners(const JitterJob& j, const double* __restr
   }
 }
 
+// Cells of the three projections, q_p = row * S + col, S * S + i % 16 for a
+// point outside (sixteen dummy cells in turn: one would chain every outside
+// point's update through one memory location), and the ranges of the cell
+// coordinates of the points inside.
+__attribute__((noinline)) void projection_cells(int n, int S, const int32_t* __restrict c0,
+                                                const int32_t* __restrict c1,
+                                                const int32_t* __restrict c2,
+                                                int32_t* __restrict q0, int32_t* __restrict q1,
+                                                int32_t* __restrict q2, int32_t* range) {
+  const int dummy = S * S;
+  int lo0 = S, lo1 = S, lo2 = S, hi0 = -1, hi1 = -1, hi2 = -1, count = 0;
+  for (int i = 0; i < n; ++i) {
+    const int a = c0[i], b = c1[i], c = c2[i];
+    const bool inside = a >= 0;
+    const int d = dummy + (i & 15);
+    q0[i] = inside ? (S - 1 - a) * S + b : d;
+    q1[i] = inside ? (S - 1 - c) * S + b : d;
+    q2[i] = inside ? (S - 1 - c) * S + a : d;
+    // Written as "x < m ? x : m" (min_i's operand order does not vectorize).
+    const int am = inside ? a : S, bm = inside ? b : S, cm = inside ? c : S;
+    const int bx = inside ? b : -1, cx = inside ? c : -1;
+    lo0 = am < lo0 ? am : lo0;
+    lo1 = bm < lo1 ? bm : lo1;
+    lo2 = cm < lo2 ? cm : lo2;
+    hi0 = a > hi0 ? a : hi0;
+    hi1 = bx > hi1 ? bx : hi1;
+    hi2 = cx > hi2 ? cx : hi2;
+    count += inside;
+  }
+  range[0] = lo0;
+  range[1] = hi0;
+  range[2] = lo1;
+  range[3] = hi1;
+  range[4] = lo2;
+  range[5] = hi2;
+  range[6] = count;
+}
+
 void jitter(const JitterJob& j, const JitterOut& o) {
   // The quantiles first (integer hashing and a table lookup), then the
   // geometry: two simple loops vectorize where one would not.
   quantiles(j.key, j.n, j.salt, j.table, o.g);
-  corners(j, o.g, o.c0, o.c1, o.c2, o.v0, o.v1, o.v2);
+  shifted_cells(j, o.g, o.c0, o.c1, o.c2, o.v0, o.v1, o.v2);
+  projection_cells(j.n, j.size, o.c0, o.c1, o.c2, o.q0, o.q1, o.q2, o.range);
 }
 
-// One realization's "max mean - mean" plane over the box of cells with
-// points (row-major cells of S, padded plane of stride S + 2 with a one-pixel
-// border); clears the box's sums and counts. Returns the plane's largest value.
 // Non-negative floats order like their bit patterns: the maxima below are
 // integer reductions, which vectorize (float ones would need -ffast-math).
 typedef int32_t __attribute__((may_alias)) float_bits;
@@ -193,6 +261,6 @@ float occlusion_plane(uint32_t* cnt, double* sum, int S, int r0, int r1, int c0,
 }  // namespace
 
 const OcclusionKernels& kernels() {
-  static const OcclusionKernels k{&mark_rays, &jitter, &occlusion_plane};
+  static const OcclusionKernels k{&mark_rays, &corners, &jitter, &occlusion_plane};
   return k;
 }

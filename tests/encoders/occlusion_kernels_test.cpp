@@ -63,8 +63,8 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
     double R[3][3];
     random_rotation(rng, R);
     const int K = 33;
-    std::vector<double> u(K);
-    for (int k = 0; k < K; ++k) u[k] = (k + 0.5) / K;
+    std::vector<double> u(K + 16);  // + 16 padding entries (RayJob::u)
+    for (int k = 0; k < K + 16; ++k) u[k] = (std::min(k, K - 1) + 0.5) / K;
     RayJob j{};
     j.x = x.data();
     j.y = y.data();
@@ -92,12 +92,13 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
     for (uint8_t slot : {0, 1}) {
       j.slot = slot;
       // Slot 1 starts from a random mix of 0, 1 and 2 (a second camera).
-      std::vector<uint8_t> start(nvox, 0);
+      std::vector<uint8_t> start(nvox + 1, 0);  // + 1 slack byte
       if (slot == 1)
-        for (auto& v : start) v = static_cast<uint8_t>(rng() % 3);
+        for (size_t v = 0; v < nvox; ++v) start[v] = static_cast<uint8_t>(rng() % 3);
       std::vector<uint8_t> want = start;
       ref.mark_rays(j, want.data(), scratch.data());
       if (n > 100) EXPECT_NE(want, start) << "no voxel marked: the test data miss the box";
+      EXPECT_EQ(want[nvox], 0) << "the slack byte is left 0";
       for (Isa isa : simd_isas()) {
         std::vector<uint8_t> got = start;
         grasp_detail::occlusion_kernels(isa).mark_rays(j, got.data(), scratch.data());
@@ -107,34 +108,53 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
   }
 }
 
-TEST(OcclusionKernels, JitterAndPlaneSameOnEveryIsa) {
+TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
   std::mt19937 rng(test_seed() + 1);
   const OcclusionKernels& ref = grasp_detail::occlusion_kernels(Isa::Scalar);
   std::vector<double> table(1024);
   std::normal_distribution<double> normal(0, 1);
   for (auto& t : table) t = normal(rng);
   for (int n : {1, 5, 17, 640, 3001}) {
-    std::vector<int32_t> gx(n), gy(n), gz(n);
-    std::vector<uint64_t> key(n);
-    std::uniform_int_distribution<int> lat(-30, 30);
+    std::vector<int32_t> ix(n), iy(n), iz(n);
+    std::uniform_int_distribution<int> lat(0, 60);
     for (int i = 0; i < n; ++i) {
-      gx[i] = 100 + lat(rng);
-      gy[i] = -50 + lat(rng);
-      gz[i] = 170 + lat(rng);
-      key[i] = (static_cast<uint64_t>(rng()) << 32) ^ rng();
+      ix[i] = lat(rng);
+      iy[i] = lat(rng);
+      iz[i] = lat(rng);
+    }
+    grasp_detail::VoxelJob vj{};
+    vj.ix = ix.data();
+    vj.iy = iy.data();
+    vj.iz = iz.data();
+    vj.n = n;
+    vj.lat_lo[0] = 70;
+    vj.lat_lo[1] = -80;
+    vj.lat_lo[2] = 140;
+    random_rotation(rng, vj.R);
+    vj.s[0] = 0.3;
+    vj.s[1] = -0.15;
+    vj.s[2] = 0.51;
+    vj.h = 0.003;
+    std::vector<double> hx(n), hy(n), hz(n);
+    std::vector<uint64_t> key(n);
+    ref.corners(vj, {hx.data(), hy.data(), hz.data(), key.data()});
+    for (Isa isa : simd_isas()) {
+      std::vector<double> gx(n), gy(n), gz(n);
+      std::vector<uint64_t> gk(n);
+      grasp_detail::occlusion_kernels(isa).corners(vj,
+                                                   {gx.data(), gy.data(), gz.data(), gk.data()});
+      EXPECT_EQ(std::memcmp(gx.data(), hx.data(), 8 * n), 0) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(gy.data(), hy.data(), 8 * n), 0) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(gz.data(), hz.data(), 8 * n), 0) << isa_name(isa);
+      EXPECT_EQ(gk, key) << isa_name(isa);
     }
     JitterJob j{};
-    j.gx = gx.data();
-    j.gy = gy.data();
-    j.gz = gz.data();
+    j.hx = hx.data();
+    j.hy = hy.data();
+    j.hz = hz.data();
     j.key = key.data();
     j.n = n;
-    random_rotation(rng, j.R);
-    j.s[0] = 0.3;
-    j.s[1] = -0.15;
-    j.s[2] = 0.51;
-    j.h = 0.003;
-    for (int a = 0; a < 3; ++a) j.jh[a] = 0.0009 * (j.R[a][0] + j.R[a][1] + j.R[a][2]);
+    for (int a = 0; a < 3; ++a) j.jh[a] = 0.0009 * (vj.R[a][0] + vj.R[a][1] + vj.R[a][2]);
     j.table = table.data();
     j.salt = 0x9e3779b97f4a7c15ull * 2;
     j.x0 = -0.02;
@@ -151,27 +171,38 @@ TEST(OcclusionKernels, JitterAndPlaneSameOnEveryIsa) {
     j.iu1 = 1 / 0.10;
     j.iu2 = 1 / 0.04;
     struct Buffers {
-      std::vector<int32_t> c0, c1, c2;
+      std::vector<int32_t> q0, q1, q2, c0, c1, c2;
       std::vector<double> v0, v1, v2, g;
-      explicit Buffers(int n) : c0(n), c1(n), c2(n), v0(n), v1(n), v2(n), g(n) {}
+      int32_t range[7];
+      explicit Buffers(int n)
+          : q0(n), q1(n), q2(n), c0(n), c1(n), c2(n), v0(n), v1(n), v2(n), g(n) {}
       JitterOut out() {
-        return {c0.data(), c1.data(), c2.data(), v0.data(), v1.data(), v2.data(), g.data()};
+        return {q0.data(), q1.data(), q2.data(), v0.data(), v1.data(), v2.data(),
+                c0.data(), c1.data(), c2.data(), g.data(),  range};
       }
     };
     Buffers want(n);
     ref.jitter(j, want.out());
+    const int dummy = 60 * 60;
     int inside = 0;
-    for (int i = 0; i < n; ++i) inside += want.c0[i] >= 0;
+    for (int i = 0; i < n; ++i) {
+      inside += want.q0[i] < dummy;
+      EXPECT_EQ(want.q0[i] < dummy, want.q1[i] < dummy);
+      EXPECT_LT(want.q2[i], dummy + 16);
+    }
+    EXPECT_EQ(want.range[6], inside);
     if (n > 100) EXPECT_GT(inside, 0);
     for (Isa isa : simd_isas()) {
       Buffers got(n);
       grasp_detail::occlusion_kernels(isa).jitter(j, got.out());
+      EXPECT_EQ(std::vector<int32_t>(got.range, got.range + 7),
+                std::vector<int32_t>(want.range, want.range + 7));
       for (int i = 0; i < n; ++i) {
         SCOPED_TRACE(std::string(isa_name(isa)) + " voxel " + std::to_string(i));
-        ASSERT_EQ(got.c0[i], want.c0[i]);
-        if (want.c0[i] < 0) continue;  // the rest is unused outside the cuboid
-        ASSERT_EQ(got.c1[i], want.c1[i]);
-        ASSERT_EQ(got.c2[i], want.c2[i]);
+        ASSERT_EQ(got.q0[i], want.q0[i]);
+        ASSERT_EQ(got.q1[i], want.q1[i]);
+        ASSERT_EQ(got.q2[i], want.q2[i]);
+        if (want.q0[i] >= dummy) continue;  // the values of outside points are unused
         ASSERT_EQ(std::memcmp(&got.v0[i], &want.v0[i], 8), 0);
         ASSERT_EQ(std::memcmp(&got.v1[i], &want.v1[i], 8), 0);
         ASSERT_EQ(std::memcmp(&got.v2[i], &want.v2[i], 8), 0);
