@@ -97,6 +97,8 @@ void ProcessedCloud::build_index() {
   index = idx;
 }
 
+const GridIndex* ProcessedCloud::grid() const { return index ? &index->grid : nullptr; }
+
 void ProcessedCloud::radius_search(const Eigen::Vector3f& p, double radius,
                                    std::vector<int>& indices,
                                    std::vector<float>& sq_distances) const {

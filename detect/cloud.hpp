@@ -12,6 +12,8 @@
 
 namespace dome::detect {
 
+class GridIndex;
+
 using Cloud = pcl::PointCloud<pcl::PointNormal>;
 
 struct InputCloud {
@@ -38,6 +40,8 @@ struct ProcessedCloud {
   void radius_search(const Eigen::Vector3f& p, double radius, std::vector<int>& indices,
                      std::vector<float>& sq_distances) const;
   void build_index();  // after points change
+  // The grid behind radius_search (null before build_index()).
+  const GridIndex* grid() const;
 
   struct Index;
   std::shared_ptr<const Index> index;

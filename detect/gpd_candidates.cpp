@@ -7,7 +7,10 @@
 #include <random>
 
 #include "dome/detect/antipodal.hpp"
+#include "dome/detect/grid_index.hpp"
 #include "dome/detect/hand_points.hpp"
+#include "dome/detect/hand_search.hpp"
+#include "dome/detect/local_points.hpp"
 #include "dome/engine/error.hpp"
 
 namespace dome::detect {
@@ -85,67 +88,132 @@ std::vector<int> draw_samples(size_t size, int count, uint64_t seed) {
 
 namespace {
 
+// What every sample's search shares: the hand's limits as exact float spans
+// (detect/hand_search.hpp) and the orientation angles.
+struct SearchSetup {
+  const DetectorConfig& cfg;
+  std::vector<double> angles, placements;
+  std::vector<FloatSpan> right_span, left_span;  // per placement: the two fingers
+  double aperture = 0;
+  float bite_limit = 0;  // x < init_bite
+  SearchSetup(const DetectorConfig& c)
+      : cfg(c),
+        angles(hand_angles(c.num_orientations)),
+        placements(finger_placements(c.hand, c.num_finger_placements)) {
+    const HandGeometry& hand = c.hand;
+    const double fw = hand.finger_width;
+    aperture = hand.hand_outer_diameter - 2 * fw;
+    // The finger spans of evaluate_fingers / deepest_bite: y in (right,
+    // right + fw) or (left - fw, left), left = right - aperture.
+    for (double right : placements) {
+      const double left = right - aperture;
+      right_span.push_back(FloatSpan::open(right, right + fw));
+      left_span.push_back(FloatSpan::open(left - fw, left));
+    }
+    bite_limit = float_above(hand.init_bite);
+  }
+};
+
+// Per-thread buffers, grown once and reused for every sample.
+struct Scratch {
+  LocalPoints local;
+  std::vector<float> x, y, lateral_blockers, lateral, nlat;
+  std::vector<int> inside, free_idx;
+};
+
+// GPD's deepen-hand steps (as deepest_bite in detect/hand_points.cpp): a
+// step to `depth` is free iff no finger-span point has x < depth and no point
+// has x < depth - hand_depth.
+double deepen(double bite, double min_span, double min_all, const HandGeometry& hand, double step) {
+  for (double depth = bite + step; depth <= hand.hand_depth; depth += step) {
+    if (min_span < depth || min_all < depth - hand.hand_depth) break;
+    bite = depth;
+  }
+  return bite;
+}
+
 // Candidates at one sample, appended to `out`.
-void search_sample(const ProcessedCloud& cloud, int sample_index, const DetectorConfig& cfg,
-                   const std::vector<double>& angles, const std::vector<double>& placements,
-                   std::vector<Grasp>& out, int& orientations) {
-  thread_local std::vector<int> nbh, inside, slab;
-  thread_local std::vector<float> d2;
-  thread_local std::vector<char> free;
-  thread_local HandPoints pts;
+void search_sample(const ProcessedCloud& cloud, const GridIndex& grid, int sample_index,
+                   const SearchSetup& setup, Scratch& s, std::vector<Grasp>& out,
+                   int& orientations) {
+  const DetectorConfig& cfg = setup.cfg;
   const HandGeometry& hand = cfg.hand;
   const Eigen::Vector3f sample = cloud.points[static_cast<size_t>(sample_index)];
   const LocalFrame frame = estimate_local_frame(cloud, sample, cfg.nn_radius);
-  const double radius = std::max(
-      {hand.hand_outer_diameter - hand.finger_width, hand.hand_depth, hand.hand_height / 2});
-  cloud.radius_search(sample, radius, nbh, d2);
-  const double aperture = hand.hand_outer_diameter - 2 * hand.finger_width;
+  const float radius = static_cast<float>(std::max(
+      {hand.hand_outer_diameter - hand.finger_width, hand.hand_depth, hand.hand_height / 2}));
+  const float hh = static_cast<float>(hand.hand_height);
   const AntipodalParams ap = AntipodalParams::from(cfg);
+  const double bite0 = hand.init_bite, bottom0 = bite0 - hand.hand_depth;
+  const size_t num_placements = setup.placements.size();
+  int gathered_axis = -1;  // which neighbourhood s.local holds: 2 = slab, 0 = full sphere
   for (size_t ai = 0; ai < cfg.hand_axes.size(); ++ai) {
-    // Rotations about the curvature axis share the hand axis: crop the
-    // neighbourhood to the hand's height slab once (with a margin; build()
-    // applies the exact test per orientation).
-    const std::vector<int>* source = &nbh;
-    if (cfg.hand_axes[ai] == 2) {
+    // Rotations about the curvature axis keep the hand's height axis: the
+    // neighbourhood is cropped to the height slab once (with a margin; the
+    // exact test is applied per orientation). Other axes scan the sphere.
+    const int want = cfg.hand_axes[ai] == 2 ? 2 : 0;
+    if (want != gathered_axis) {
       const Eigen::Vector3f c = frame.curvature_axis().cast<float>();
-      const float limit = static_cast<float>(hand.hand_height) + 1e-5f;
-      slab.clear();
-      for (int i : nbh)
-        if (std::fabs(c.dot(cloud.points[static_cast<size_t>(i)] - sample)) < limit)
-          slab.push_back(i);
-      source = &slab;
+      gather_local(grid, sample, radius, want == 2 ? &c : nullptr, hh + 1e-5f, s.local);
+      gathered_axis = want;
+      const size_t padded = s.local.padded();
+      if (s.x.size() < padded) s.x.resize(padded), s.y.resize(padded);
     }
-    for (size_t k = 0; k < angles.size(); ++k) {
+    const size_t padded = s.local.padded();
+    for (size_t k = 0; k < setup.angles.size(); ++k) {
       ++orientations;
-      const Eigen::Matrix3d R = hand_orientation(frame, cfg.hand_axes[ai], angles[k]);
+      const Eigen::Matrix3d R = hand_orientation(frame, cfg.hand_axes[ai], setup.angles[k]);
       const Eigen::Matrix3f Rf = R.cast<float>();
-      pts.build(cloud, *source, sample, Rf, hand.hand_height);
-      double bite = hand.init_bite;
-      evaluate_fingers(pts, hand, placements, bite, free);
-      std::vector<int> free_idx;
-      for (size_t i = 0; i < free.size(); ++i)
-        if (free[i]) free_idx.push_back(static_cast<int>(i));
-      if (free_idx.empty()) continue;
+      const float min_all = to_hand_frame(s.local, Rf, hh, s.x.data(), s.y.data());
+      // evaluate_fingers: a point behind the base blocks every placement, and
+      // with no point in front of the fingertips nothing is grasped.
+      const double mn = min_all;
+      if (mn < std::min(bite0, bottom0) || !(mn < bite0)) continue;
+      const size_t blockers =
+          lateral_below(s.x.data(), s.y.data(), padded, setup.bite_limit, s.lateral_blockers);
+      const size_t blockers_padded = (blockers + 3) / 4 * 4;
+      s.free_idx.clear();
+      for (size_t i = 0; i < num_placements; ++i)
+        if (!any_in_spans(s.lateral_blockers.data(), blockers_padded, setup.right_span[i],
+                          setup.left_span[i]))
+          s.free_idx.push_back(static_cast<int>(i));
+      if (s.free_idx.empty()) continue;
       // The most centred free placement (for an even count, the lower middle).
-      const int placement = free_idx[(free_idx.size() - 1) / 2];
-      if (cfg.deepen_hand)
-        bite = deepest_bite(pts, hand, placements[static_cast<size_t>(placement)], bite,
-                            cfg.deepen_step);
-      const double center = placements[static_cast<size_t>(placement)] - aperture / 2;
+      const int placement = s.free_idx[(s.free_idx.size() - 1) / 2];
+      const size_t p = static_cast<size_t>(placement);
+      double bite = bite0;
+      if (cfg.deepen_hand) {
+        const double min_span =
+            min_x_in_spans(s.x.data(), s.y.data(), padded, setup.right_span[p], setup.left_span[p]);
+        bite = deepen(bite, min_span, mn, hand, cfg.deepen_step);
+      }
+      const double center = setup.placements[p] - setup.aperture / 2;
       const double bottom = bite - hand.hand_depth, top = bite;
-      const double width = closing_region(pts, hand, bottom, top, center, inside);
-      if (width < 0) continue;  // nothing between the fingers
+      // closing_region: bottom < x < top, |y - center| < aperture / 2.
+      const double half = (hand.hand_outer_diameter - 2 * hand.finger_width) / 2;
+      float lo = 0, hi = 0;
+      points_in_box(s.x.data(), s.y.data(), padded, FloatSpan::open(bottom, top),
+                    FloatSpan::open(center - half, center + half), s.inside, lo, hi);
+      if (s.inside.empty()) continue;  // nothing between the fingers
+      const Eigen::Vector3f b = Rf.col(1);
+      s.lateral.clear();
+      s.nlat.clear();
+      for (int i : s.inside) {
+        s.lateral.push_back(s.y[static_cast<size_t>(i)]);
+        s.nlat.push_back(
+            cloud.normals[static_cast<size_t>(s.local.index[static_cast<size_t>(i)])].dot(b));
+      }
       Grasp g;
       g.hand.sample = sample.cast<double>();
       g.hand.rotation = R;
       g.hand.bottom = bottom;
       g.hand.top = top;
       g.hand.center = center;
-      g.width = width;
+      g.width = static_cast<double>(hi - lo);
       g.sample_index = sample_index;
-      g.orientation_index = static_cast<int>(ai * angles.size() + k);
+      g.orientation_index = static_cast<int>(ai * setup.angles.size() + k);
       g.finger_placement = placement;
-      const AntipodalResult a = antipodal_test(cloud, pts, inside, Rf, ap);
+      const AntipodalResult a = antipodal_test(s.lateral, s.nlat, ap);
       g.left_viable = a.left_viable;
       g.right_viable = a.right_viable;
       g.pipeline = "gpd";
@@ -164,14 +232,15 @@ std::vector<Grasp> gpd_candidates(const ProcessedCloud& cloud, const std::vector
     if (s < 0 || static_cast<size_t>(s) >= cloud.size())
       throw Error("gpd candidates: sample index " + std::to_string(s) + " outside the cloud of " +
                   std::to_string(cloud.size()) + " points");
-  const std::vector<double> angles = hand_angles(config.num_orientations);
-  const std::vector<double> placements =
-      finger_placements(config.hand, config.num_finger_placements);
+  if (!cloud.grid()) throw Error("gpd candidates: the cloud has no index (build_index())");
+  const SearchSetup setup(config);
   std::vector<std::vector<Grasp>> per_sample(samples.size());
   std::vector<int> orientations(samples.size(), 0);
-  pool.parallel_for(static_cast<int>(samples.size()), [&](int i, int) {
+  std::vector<Scratch> scratch(static_cast<size_t>(pool.size()));
+  pool.parallel_for(static_cast<int>(samples.size()), [&](int i, int thread) {
     const size_t u = static_cast<size_t>(i);
-    search_sample(cloud, samples[u], config, angles, placements, per_sample[u], orientations[u]);
+    search_sample(cloud, *cloud.grid(), samples[u], setup, scratch[static_cast<size_t>(thread)],
+                  per_sample[u], orientations[u]);
   });
   std::vector<Grasp> out;
   CandidateStats st;

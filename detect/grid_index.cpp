@@ -49,10 +49,16 @@ GridIndex::GridIndex(const std::vector<Eigen::Vector3f>& points, double cell, si
   std::vector<uint32_t> fill(start_.begin(), start_.end() - 1);
   sorted_.resize(n);
   original_.resize(n);
+  xs_.resize(n);
+  ys_.resize(n);
+  zs_.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const uint32_t at = fill[key[i]]++;
     sorted_[at] = points[i];
     original_[at] = static_cast<int>(i);
+    xs_[at] = points[i].x();
+    ys_[at] = points[i].y();
+    zs_[at] = points[i].z();
   }
 }
 

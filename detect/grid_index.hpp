@@ -23,6 +23,10 @@ class GridIndex {
   // Points in grid order and their indices in the input.
   const std::vector<Eigen::Vector3f>& sorted() const { return sorted_; }
   const std::vector<int>& original() const { return original_; }
+  // The same points as separate coordinate arrays (for SIMD scans).
+  const float* sorted_x() const { return xs_.data(); }
+  const float* sorted_y() const { return ys_.data(); }
+  const float* sorted_z() const { return zs_.data(); }
 
   // Calls fn(begin, end) for ranges of sorted() that together hold every
   // point of the axis-aligned box [lo, hi] (and possibly a few outside it).
@@ -55,6 +59,7 @@ class GridIndex {
  private:
   std::vector<Eigen::Vector3f> sorted_;
   std::vector<int> original_;
+  std::vector<float> xs_, ys_, zs_;
   std::vector<uint32_t> start_;  // per cell (x fastest), plus one
   Eigen::Vector3f origin_ = Eigen::Vector3f::Zero();
   float inv_cell_ = 1;
