@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "dome/detect/hand_search.hpp"
+
 namespace dome::detect {
 
 double AntipodalResult::score(int min_viable) const {
@@ -33,6 +35,14 @@ AntipodalResult antipodal_test(const std::vector<float>& lateral,
     }
   }
   return r;
+}
+
+AntipodalFloatLimits::AntipodalFloatLimits(float lo, float hi, const AntipodalParams& params) {
+  // antipodal_test compares the float values, widened to double, with these
+  // double limits; float_above / float_below give the same answers in float.
+  left = float_above(static_cast<double>(lo) + params.extremal_thresh);
+  right = float_below(static_cast<double>(hi) - params.extremal_thresh);
+  cone = float_below(std::cos(params.friction_coeff_deg * M_PI / 180.0));
 }
 
 AntipodalResult antipodal_test(const ProcessedCloud& cloud, const HandPoints& pts,

@@ -49,10 +49,46 @@ AntipodalResult antipodal_test(const std::vector<float>& lateral,
                                const std::vector<float>& normal_lateral,
                                const AntipodalParams& params);
 
+// The same counts as antipodal_test(lateral, normal_lateral) for the
+// closing-region points lateral[inside[i]], whose minimum and maximum lo / hi
+// are known (points_in_box, detect/hand_search.hpp), with the normal's
+// lateral component normal_lateral(k) computed only for the contacts (k is
+// the position in `lateral`). Comparisons in float with bounds equivalent to
+// antipodal_test's double ones, so the counts are identical.
+template <typename NormalLateral>
+AntipodalResult antipodal_contacts(const float* lateral, const std::vector<int>& inside, float lo,
+                                   float hi, const AntipodalParams& params,
+                                   NormalLateral&& normal_lateral);
+
 // For a hand: `inside` are positions in `pts` (from closing_region), R the
 // hand rotation; normals are taken from `cloud`.
 AntipodalResult antipodal_test(const ProcessedCloud& cloud, const HandPoints& pts,
                                const std::vector<int>& inside, const Eigen::Matrix3f& R,
                                const AntipodalParams& params);
+
+// The float limits of antipodal_contacts: y < lo + thresh, y > hi - thresh,
+// -ny > cos(cone) and ny > cos(cone) as float comparisons.
+struct AntipodalFloatLimits {
+  float left, right, cone;
+  AntipodalFloatLimits(float lo, float hi, const AntipodalParams& params);
+};
+
+template <typename NormalLateral>
+AntipodalResult antipodal_contacts(const float* lateral, const std::vector<int>& inside, float lo,
+                                   float hi, const AntipodalParams& params,
+                                   NormalLateral&& normal_lateral) {
+  AntipodalResult r;
+  if (inside.empty()) return r;
+  const AntipodalFloatLimits lim(lo, hi, params);
+  for (int k : inside) {
+    const float y = lateral[static_cast<size_t>(k)];
+    const bool left = y<lim.left, right = y> lim.right;
+    if (!left && !right) continue;
+    const float ny = normal_lateral(k);
+    if (left) ++r.left_contacts, r.left_viable += -ny > lim.cone;
+    if (right) ++r.right_contacts, r.right_viable += ny > lim.cone;
+  }
+  return r;
+}
 
 }  // namespace dome::detect

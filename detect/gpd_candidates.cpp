@@ -96,6 +96,7 @@ struct SearchSetup {
   std::vector<FloatSpan> right_span, left_span;  // per placement: the two fingers
   double aperture = 0;
   float bite_limit = 0;  // x < init_bite
+  double radius = 0;     // of the neighbourhood searched
   SearchSetup(const DetectorConfig& c)
       : cfg(c),
         angles(hand_angles(c.num_orientations)),
@@ -111,13 +112,15 @@ struct SearchSetup {
       left_span.push_back(FloatSpan::open(left - fw, left));
     }
     bite_limit = float_above(hand.init_bite);
+    radius = std::max(
+        {hand.hand_outer_diameter - hand.finger_width, hand.hand_depth, hand.hand_height / 2});
   }
 };
 
 // Per-thread buffers, grown once and reused for every sample.
 struct Scratch {
   LocalPoints local;
-  std::vector<float> x, y, lateral_blockers, lateral, nlat;
+  std::vector<float> x, y, lateral_blockers;
   std::vector<int> inside, free_idx;
 };
 
@@ -140,8 +143,7 @@ void search_sample(const ProcessedCloud& cloud, const GridIndex& grid, int sampl
   const HandGeometry& hand = cfg.hand;
   const Eigen::Vector3f sample = cloud.points[static_cast<size_t>(sample_index)];
   const LocalFrame frame = estimate_local_frame(cloud, sample, cfg.nn_radius);
-  const float radius = static_cast<float>(std::max(
-      {hand.hand_outer_diameter - hand.finger_width, hand.hand_depth, hand.hand_height / 2}));
+  const float radius = static_cast<float>(setup.radius);
   const float hh = static_cast<float>(hand.hand_height);
   const AntipodalParams ap = AntipodalParams::from(cfg);
   const double bite0 = hand.init_bite, bottom0 = bite0 - hand.hand_depth;
@@ -195,14 +197,6 @@ void search_sample(const ProcessedCloud& cloud, const GridIndex& grid, int sampl
       points_in_box(s.x.data(), s.y.data(), padded, FloatSpan::open(bottom, top),
                     FloatSpan::open(center - half, center + half), s.inside, lo, hi);
       if (s.inside.empty()) continue;  // nothing between the fingers
-      const Eigen::Vector3f b = Rf.col(1);
-      s.lateral.clear();
-      s.nlat.clear();
-      for (int i : s.inside) {
-        s.lateral.push_back(s.y[static_cast<size_t>(i)]);
-        s.nlat.push_back(
-            cloud.normals[static_cast<size_t>(s.local.index[static_cast<size_t>(i)])].dot(b));
-      }
       Grasp g;
       g.hand.sample = sample.cast<double>();
       g.hand.rotation = R;
@@ -213,7 +207,10 @@ void search_sample(const ProcessedCloud& cloud, const GridIndex& grid, int sampl
       g.sample_index = sample_index;
       g.orientation_index = static_cast<int>(ai * setup.angles.size() + k);
       g.finger_placement = placement;
-      const AntipodalResult a = antipodal_test(s.lateral, s.nlat, ap);
+      const Eigen::Vector3f b = Rf.col(1);
+      const AntipodalResult a = antipodal_contacts(s.y.data(), s.inside, lo, hi, ap, [&](int i) {
+        return cloud.normals[static_cast<size_t>(s.local.index[static_cast<size_t>(i)])].dot(b);
+      });
       g.left_viable = a.left_viable;
       g.right_viable = a.right_viable;
       g.pipeline = "gpd";
@@ -232,14 +229,17 @@ std::vector<Grasp> gpd_candidates(const ProcessedCloud& cloud, const std::vector
     if (s < 0 || static_cast<size_t>(s) >= cloud.size())
       throw Error("gpd candidates: sample index " + std::to_string(s) + " outside the cloud of " +
                   std::to_string(cloud.size()) + " points");
-  if (!cloud.grid()) throw Error("gpd candidates: the cloud has no index (build_index())");
   const SearchSetup setup(config);
+  // A grid for the hand-sized neighbourhoods: cells of a quarter of the
+  // hand's reach keep the rows a query visits few (~80) while the slab
+  // culling of gather_local still skips most of the box.
+  const GridIndex grid(cloud.points, setup.radius / 4);
   std::vector<std::vector<Grasp>> per_sample(samples.size());
   std::vector<int> orientations(samples.size(), 0);
   std::vector<Scratch> scratch(static_cast<size_t>(pool.size()));
   pool.parallel_for(static_cast<int>(samples.size()), [&](int i, int thread) {
     const size_t u = static_cast<size_t>(i);
-    search_sample(cloud, *cloud.grid(), samples[u], setup, scratch[static_cast<size_t>(thread)],
+    search_sample(cloud, grid, samples[u], setup, scratch[static_cast<size_t>(thread)],
                   per_sample[u], orientations[u]);
   });
   std::vector<Grasp> out;

@@ -27,6 +27,7 @@ GridIndex::GridIndex(const std::vector<Eigen::Vector3f>& points, double cell, si
   }
   origin_ = lo;
   inv_cell_ = static_cast<float>(1.0 / cell);
+  cell_ = static_cast<float>(cell);
   for (int k = 0; k < 3; ++k) dims_[k] = static_cast<int>(std::floor(extent[k] / cell)) + 1;
   const size_t n = points.size();
   std::vector<uint32_t> key(n);

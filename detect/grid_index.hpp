@@ -51,6 +51,27 @@ class GridIndex {
       }
   }
 
+  // The grid's geometry: cell (x, y, z) covers origin + cell_size * [x, x + 1)
+  // (per axis; points beyond the last cell are clamped into it).
+  const Eigen::Vector3f& origin() const { return origin_; }
+  float cell_size() const { return cell_; }
+  int dim(int axis) const { return dims_[axis]; }
+  // The range of sorted() holding cells x0..x1 (inclusive, clamped to the
+  // grid) of row (y, z), both inside the grid.
+  void row_range(int y, int z, int x0, int x1, uint32_t& begin, uint32_t& end) const {
+    x0 = x0 < 0 ? 0 : x0;
+    x1 = x1 >= dims_[0] ? dims_[0] - 1 : x1;
+    if (x1 < x0) {
+      begin = end = 0;
+      return;
+    }
+    const size_t row =
+        (static_cast<size_t>(z) * static_cast<size_t>(dims_[1]) + static_cast<size_t>(y)) *
+        static_cast<size_t>(dims_[0]);
+    begin = start_[row + static_cast<size_t>(x0)];
+    end = start_[row + static_cast<size_t>(x1) + 1];
+  }
+
   // Input indices of the points within `radius` of q (strictly closer than
   // radius, like PCL), in grid order; sq_distances alongside.
   void radius_search(const Eigen::Vector3f& q, double radius, std::vector<int>& indices,
@@ -62,7 +83,7 @@ class GridIndex {
   std::vector<float> xs_, ys_, zs_;
   std::vector<uint32_t> start_;  // per cell (x fastest), plus one
   Eigen::Vector3f origin_ = Eigen::Vector3f::Zero();
-  float inv_cell_ = 1;
+  float inv_cell_ = 1, cell_ = 1;
   int dims_[3] = {0, 0, 0};
 };
 

@@ -2,6 +2,7 @@
 
 #include <emmintrin.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -21,24 +22,31 @@ void reserve_points(LocalPoints& out, size_t n) {
 
 }  // namespace
 
-void gather_local(const GridIndex& grid, const Eigen::Vector3f& sample, float radius,
-                  const Eigen::Vector3f* slab_axis, float slab_limit, LocalPoints& out) {
-  out.count = 0;
-  const float* X = grid.sorted_x();
-  const float* Y = grid.sorted_y();
-  const float* Z = grid.sorted_z();
-  const int* orig = grid.original().data();
-  const float r2 = radius * radius;
-  const float qx = sample.x(), qy = sample.y(), qz = sample.z();
-  // Without a slab, an axis of zero and an infinite limit accept everything.
-  const Eigen::Vector3f c = slab_axis ? *slab_axis : Eigen::Vector3f::Zero();
-  const float lim = slab_axis ? slab_limit : std::numeric_limits<float>::infinity();
-  const __m128 vqx = _mm_set1_ps(qx), vqy = _mm_set1_ps(qy), vqz = _mm_set1_ps(qz);
-  const __m128 vr2 = _mm_set1_ps(r2), vlim = _mm_set1_ps(lim);
-  const __m128 c0 = _mm_set1_ps(c.x()), c1 = _mm_set1_ps(c.y()), c2 = _mm_set1_ps(c.z());
-  const __m128 abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
-  const Eigen::Vector3f ext = Eigen::Vector3f::Constant(radius);
-  grid.for_each_range(sample - ext, sample + ext, [&](uint32_t begin, uint32_t end) {
+namespace {
+
+// [min, max] of c * v over v in [a, b] (0 if c is 0, whatever a and b).
+inline void scaled_range(double c, double a, double b, double& lo, double& hi) {
+  if (c == 0) {
+    lo = hi = 0;
+    return;
+  }
+  lo = std::min(c * a, c * b);
+  hi = std::max(c * a, c * b);
+}
+
+// Distance from 0 to the interval [a, b].
+inline double gap(double a, double b) { return a > 0 ? a : (b < 0 ? -b : 0); }
+
+// Appends the points of sorted() range [begin, end) that pass the exact
+// tests (SSE2 for whole blocks of 4, scalar for the rest).
+struct Scan {
+  const float *X, *Y, *Z;
+  const int* orig;
+  __m128 vqx, vqy, vqz, vr2, vlim, c0, c1, c2, abs_mask;
+  float qx, qy, qz, r2, lim;
+  Eigen::Vector3f c;
+
+  void run(uint32_t begin, uint32_t end, LocalPoints& out) const {
     reserve_points(out, out.count + (end - begin) + LocalPoints::kBlock);
     float* ox = out.dx.data();
     float* oy = out.dy.data();
@@ -81,7 +89,87 @@ void gather_local(const GridIndex& grid, const Eigen::Vector3f& sample, float ra
       }
     }
     out.count = n;
-  });
+  }
+};
+
+}  // namespace
+
+void gather_local(const GridIndex& grid, const Eigen::Vector3f& sample, float radius,
+                  const Eigen::Vector3f* slab_axis, float slab_limit, LocalPoints& out) {
+  out.count = 0;
+  Scan scan;
+  scan.X = grid.sorted_x();
+  scan.Y = grid.sorted_y();
+  scan.Z = grid.sorted_z();
+  scan.orig = grid.original().data();
+  scan.r2 = radius * radius;
+  scan.qx = sample.x(), scan.qy = sample.y(), scan.qz = sample.z();
+  // Without a slab, an axis of zero and an infinite limit accept everything.
+  scan.c = slab_axis ? *slab_axis : Eigen::Vector3f::Zero();
+  scan.lim = slab_axis ? slab_limit : std::numeric_limits<float>::infinity();
+  scan.vqx = _mm_set1_ps(scan.qx), scan.vqy = _mm_set1_ps(scan.qy), scan.vqz = _mm_set1_ps(scan.qz);
+  scan.vr2 = _mm_set1_ps(scan.r2), scan.vlim = _mm_set1_ps(scan.lim);
+  scan.c0 = _mm_set1_ps(scan.c.x()), scan.c1 = _mm_set1_ps(scan.c.y()),
+  scan.c2 = _mm_set1_ps(scan.c.z());
+  scan.abs_mask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+
+  if (grid.size() > 0) {
+    // Rows of cells (along x) that can hold an accepted point: those meeting
+    // the sphere and, with a slab, the slab; within a row only the x range
+    // meeting both is read. Conservative: the bounds are widened by a margin
+    // far above float rounding, the exact tests above decide.
+    const double h = grid.cell_size(), margin = 1e-4;
+    const Eigen::Vector3d o = grid.origin().cast<double>(), q = sample.cast<double>();
+    const double R = static_cast<double>(radius) + margin;
+    const double L = slab_axis ? static_cast<double>(slab_limit) + margin : 0;
+    const Eigen::Vector3d c = scan.c.cast<double>();
+    const double inf = std::numeric_limits<double>::infinity();
+    auto cell_of = [&](int k, double v) { return static_cast<int>(std::floor((v - o[k]) / h)); };
+    // Cell k along an axis spans [lo, hi]; the end cells also hold the
+    // points clamped into them.
+    auto bounds = [&](int axis, int k, double& lo, double& hi) {
+      lo = k == 0 ? -inf : o[axis] + k * h - margin - q[axis];
+      hi = k == grid.dim(axis) - 1 ? inf : o[axis] + (k + 1) * h + margin - q[axis];
+    };
+    const int z0 = std::max(0, cell_of(2, q.z() - R)),
+              z1 = std::min(grid.dim(2) - 1, cell_of(2, q.z() + R));
+    const int y0 = std::max(0, cell_of(1, q.y() - R)),
+              y1 = std::min(grid.dim(1) - 1, cell_of(1, q.y() + R));
+    for (int z = z0; z <= z1; ++z) {
+      double zl, zh;
+      bounds(2, z, zl, zh);
+      const double ez = gap(zl, zh);
+      if (ez > R) continue;
+      double tzl, tzh;
+      scaled_range(c.z(), zl, zh, tzl, tzh);
+      for (int y = y0; y <= y1; ++y) {
+        double yl, yh;
+        bounds(1, y, yl, yh);
+        const double ey = gap(yl, yh);
+        const double rem = R * R - ey * ey - ez * ez;
+        if (rem < 0) continue;
+        const double chord = std::sqrt(rem);
+        double xl = -chord, xh = chord;
+        if (slab_axis) {
+          // |c.x dx + t| < L with t = c.y dy + c.z dz in [tl, th].
+          double tyl, tyh;
+          scaled_range(c.y(), yl, yh, tyl, tyh);
+          const double tl = tyl + tzl, th = tyh + tzh;
+          if (std::fabs(c.x()) > 1e-6) {
+            double a = (-L - th) / c.x(), b = (L - tl) / c.x();
+            if (a > b) std::swap(a, b);
+            xl = std::max(xl, a - margin), xh = std::min(xh, b + margin);
+          } else if (!(tl < L + R * 1e-6 && th > -L - R * 1e-6)) {
+            continue;
+          }
+          if (xl > xh) continue;
+        }
+        uint32_t begin, end;
+        grid.row_range(y, z, cell_of(0, q.x() + xl), cell_of(0, q.x() + xh), begin, end);
+        if (begin < end) scan.run(begin, end, out);
+      }
+    }
+  }
   // NaN padding: every comparison on a padded lane is false.
   reserve_points(out, out.padded());
   const float nan = std::numeric_limits<float>::quiet_NaN();
