@@ -458,6 +458,40 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
 
 }  // namespace
 
+namespace {
+
+// The calling thread's workspace, kept between calls (the pool's threads
+// live as long as the pool) and set up again when the image kind changes.
+Workspace& thread_workspace(const Layout& layout, int S, int realizations) {
+  struct Cached {
+    Workspace ws;
+    int channels = -1, size = -1, realizations = -1;
+  };
+  thread_local Cached cache;
+  const int R = layout.shadow ? realizations : 0;
+  if (cache.channels != layout.channels || cache.size != S || cache.realizations != R) {
+    Workspace& w = cache.ws;
+    w = Workspace();
+    for (int p = 0; p < layout.projections; ++p) w.proj[p].init(S * S, R);
+    w.planes.assign(static_cast<size_t>(S + 2) * (S + 2) * 5, 0.f);
+    w.images.assign(static_cast<size_t>(S) * S * R, 0.f);
+    w.row_of.resize(S * S);
+    w.col_of.resize(S * S);
+    w.pad_of.resize(S * S);
+    for (int c = 0; c < S * S; ++c) {
+      w.row_of[c] = c / S;
+      w.col_of[c] = c % S;
+      w.pad_of[c] = (c / S + 1) * (S + 2) + c % S + 1;
+    }
+    cache.channels = layout.channels;
+    cache.size = S;
+    cache.realizations = R;
+  }
+  return cache.ws;
+}
+
+}  // namespace
+
 GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
                                            const std::vector<HandFrame>& frames, Tensor& batch,
                                            ThreadPool& pool, std::vector<cv::Mat>* images) const {
@@ -486,29 +520,12 @@ GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
                                                                          occlusion_.voxel_size))),
           occlusion_.realizations};
   const int threads = pool.size();
-  std::vector<Workspace> ws(threads);
   std::vector<size_t> points(threads, 0), occluded(threads, 0);
   GraspEncodeStats stats;
   stats.candidates = frames.size();
   stats.empty.assign(frames.size(), 0);
-  std::vector<uint8_t> ready(threads, 0);
   pool.parallel_for(N, [&](int n, int t) {
-    Workspace& w = ws[t];
-    if (!ready[t]) {
-      const int realizations = layout.shadow ? job.realizations : 0;
-      for (int p = 0; p < layout.projections; ++p) w.proj[p].init(S * S, realizations);
-      w.planes.assign(static_cast<size_t>(S + 2) * (S + 2) * 5, 0.f);
-      w.images.assign(static_cast<size_t>(S) * S * realizations, 0.f);
-      w.row_of.resize(S * S);
-      w.col_of.resize(S * S);
-      w.pad_of.resize(S * S);
-      for (int c = 0; c < S * S; ++c) {
-        w.row_of[c] = c / S;
-        w.col_of[c] = c % S;
-        w.pad_of[c] = (c / S + 1) * (S + 2) + c % S + 1;
-      }
-      ready[t] = 1;
-    }
+    Workspace& w = thread_workspace(layout, S, job.realizations);
     bool empty = false;
     float* out = batch.item(n);
     switch (kind_) {

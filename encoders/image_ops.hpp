@@ -5,6 +5,8 @@
 // convertTo(CV_8U, 255) (float scale, round half to even, saturate).
 #pragma once
 
+#include "dome/engine/isa.hpp"
+
 namespace dome::image_ops {
 
 // in: (size+2) x (size+2) plane, row stride size+2, with a zero border and
@@ -28,8 +30,27 @@ struct Box {
 // non-zero input pixel lies inside `touched`: only the touched box grown by one
 // pixel is computed, the rest of `out` is set to zero. Same results as the
 // two full-image functions. known_max >= 0: the largest input value (saves a
-// pass when the grown box is not the whole image).
+// pass when the grown box is not the whole image). Input values must be >= 0.
 void dilate_scale(const float* const* in, int count, int size, const Box& touched,
                   float* const* out, float known_max = -1.f);
+
+// dilate_scale compiled for one instruction set (image_ops_kernels.inc: the
+// same loops for baseline x86-64, AVX2 and AVX-512, the same bits);
+// dilate_scale above uses the one of active_isa().
+struct ImageKernels {
+  void (*dilate_scale)(const float* const* in, int count, int size, const Box& touched,
+                       float* const* out, float known_max);
+};
+const ImageKernels& image_kernels(Isa isa);
+
+namespace scalar_kernels {
+const ImageKernels& kernels();
+}
+namespace avx2_kernels {
+const ImageKernels& kernels();
+}
+namespace avx512_kernels {
+const ImageKernels& kernels();
+}
 
 }  // namespace dome::image_ops

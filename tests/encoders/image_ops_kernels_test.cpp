@@ -1,0 +1,101 @@
+// image_ops::dilate_scale on every instruction set against its plain
+// definition (OpenCV's dilate with a 3x3 rectangle, normalize NORM_MINMAX to
+// 0..1 in float, convertTo 8 bits x 255), on random planes of odd sizes with
+// random boxes, one or several planes scaled jointly, with and without the
+// known maximum.
+#include <gtest/gtest.h>
+
+#include <cfloat>
+#include <opencv2/imgproc.hpp>
+#include <random>
+#include <vector>
+
+#include "dome/encoders/image_ops.hpp"
+#include "test_util.hpp"
+
+namespace dome::test {
+namespace {
+
+// The plain definition, jointly over the planes: dilate each, min-max over
+// all of them, then scale.
+std::vector<std::vector<float>> reference(const std::vector<std::vector<float>>& padded, int size) {
+  const int p = size + 2;
+  std::vector<cv::Mat> dil;
+  double lo = 1e300, hi = -1e300;
+  for (const auto& pl : padded) {
+    cv::Mat img(size, size, CV_32FC1);
+    for (int r = 0; r < size; ++r)
+      for (int c = 0; c < size; ++c) img.at<float>(r, c) = pl[(r + 1) * p + c + 1];
+    cv::Mat d;
+    cv::dilate(img, d, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    double a, b;
+    cv::minMaxLoc(d, &a, &b);
+    lo = std::min(lo, a);
+    hi = std::max(hi, b);
+    dil.push_back(d);
+  }
+  std::vector<std::vector<float>> out;
+  for (const cv::Mat& d : dil) {
+    // cv::normalize's arithmetic: scale and shift in double, applied in float.
+    const double scale = hi - lo > DBL_EPSILON ? 1.0 / (hi - lo) : 0.0, shift = -lo * scale;
+    cv::Mat n, u;
+    d.convertTo(n, CV_32F, scale, shift);
+    n.convertTo(u, CV_8U, 255.0);
+    std::vector<float> v(static_cast<size_t>(size) * size);
+    for (int r = 0; r < size; ++r)
+      for (int c = 0; c < size; ++c) v[r * size + c] = u.at<uint8_t>(r, c);
+    out.push_back(v);
+  }
+  return out;
+}
+
+TEST(ImageOpsKernels, DilateScaleMatchesDefinitionOnEveryIsa) {
+  std::mt19937 rng(test_seed() + 7);
+  std::vector<Isa> isas{Isa::Scalar};
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (cpu_supports(isa)) isas.push_back(isa);
+  int compared = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int size = 5 + static_cast<int>(rng() % 60);  // odd and even, 5..64
+    const int count = 1 + static_cast<int>(rng() % 3);
+    const int p = size + 2;
+    // A box of non-zero pixels (sometimes the whole image, sometimes one pixel).
+    int r0 = static_cast<int>(rng() % size), c0 = static_cast<int>(rng() % size);
+    int r1 = r0 + static_cast<int>(rng() % (size - r0)),
+        c1 = c0 + static_cast<int>(rng() % (size - c0));
+    if (trial % 10 == 0) r0 = c0 = 0, r1 = c1 = size - 1;
+    if (trial % 10 == 1) r1 = r0, c1 = c0;
+    std::vector<std::vector<float>> planes(count, std::vector<float>(p * p, 0.f));
+    float top = 0;
+    for (auto& pl : planes)
+      for (int r = r0; r <= r1; ++r)
+        for (int c = c0; c <= c1; ++c)
+          if (rng() % 4) {
+            // Values on a coarse grid sometimes (ties), else continuous.
+            const float v = trial % 3 ? std::uniform_real_distribution<float>(0, 1)(rng)
+                                      : static_cast<float>(rng() % 8) / 7.f;
+            pl[(r + 1) * p + c + 1] = v;
+            top = std::max(top, v);
+          }
+    const auto want = reference(planes, size);
+    const image_ops::Box box{r0, r1, c0, c1};
+    std::vector<const float*> in;
+    for (const auto& pl : planes) in.push_back(pl.data());
+    for (Isa isa : isas)
+      for (float known : {-1.f, top}) {
+        std::vector<std::vector<float>> got(count, std::vector<float>(size * size, -7.f));
+        std::vector<float*> out;
+        for (auto& g : got) out.push_back(g.data());
+        image_ops::image_kernels(isa).dilate_scale(in.data(), count, size, box, out.data(), known);
+        for (int k = 0; k < count; ++k) {
+          ASSERT_EQ(got[k], want[k]) << isa_name(isa) << " trial " << trial << " size " << size
+                                     << " plane " << k << " known max " << known;
+          ++compared;
+        }
+      }
+  }
+  EXPECT_GT(compared, 100);
+}
+
+}  // namespace
+}  // namespace dome::test
