@@ -20,3 +20,10 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/DomeConfigVersion.c
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/DomeConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/DomeConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/Dome)
+# Dome's trained weights (weights/shipped/*.dwt) go to <prefix>/share/dome/weights;
+# weights/shipped.cpp looks there, then in the source tree.
+install(DIRECTORY weights/shipped/ DESTINATION ${CMAKE_INSTALL_DATADIR}/dome/weights
+  FILES_MATCHING PATTERN "*.dwt")
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/weights/shipped.cpp PROPERTIES
+  COMPILE_DEFINITIONS
+  "DOME_INSTALLED_WEIGHTS_DIR=\"${CMAKE_INSTALL_FULL_DATADIR}/dome/weights\";DOME_SOURCE_WEIGHTS_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}/weights/shipped\"")

@@ -53,12 +53,18 @@ def model_by_name(name):
     raise ValueError("unknown model " + name)
 
 
-def write(path, model, tensors, metadata, dtype="f32"):
-    """tensors: dict name -> numpy array in canonical layout (OIHW / OI)."""
+def write(path, model, tensors, metadata, dtype="f32", half_from=None):
+    """tensors: dict name -> numpy array in canonical layout (OIHW / OI).
+
+    half_from: store tensors with at least this many values as f16 (the rest
+    as `dtype`): fc1 dominates a file, while small tensors such as conv1 with
+    the folded 1/255 scale would fall into f16's subnormal range."""
     entries, chunks, offset = [], [], 0
     for name in sorted(tensors):
         arr = np.ascontiguousarray(tensors[name])
         d = "f32" if name == "orientations" else dtype
+        if half_from is not None and name != "orientations" and arr.size >= half_from:
+            d = "f16"
         raw = arr.astype("<f4" if d == "f32" else "<f2").tobytes()
         entries.append({"name": name, "shape": list(arr.shape), "dtype": d, "offset": offset,
                         "bytes": len(raw), "crc32": zlib.crc32(raw) & 0xFFFFFFFF})

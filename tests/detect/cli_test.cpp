@@ -33,9 +33,9 @@ TEST(Cli, DetectOnKrylonWithBothPipelines) {
     const std::string json = test::data_dir() + "/krylon_" + p + ".json";
     const std::string png = test::data_dir() + "/krylon_" + p + ".png";
     const std::string csv = test::data_dir() + "/krylon_" + p + ".csv";
-    ASSERT_EQ(run("detect " + cloud + " --pipeline " + p +
-                  " --classifier antipodal --threads 2 --samples 200 --json " + json + " --png " +
-                  png + " --csv " + csv),
+    ASSERT_EQ(run("detect " + cloud + " --pipeline " + p + " --classifier antipodal" +
+                  (std::string(p) == "qd" ? " --proposals antipodal" : "") +
+                  " --threads 2 --samples 200 --json " + json + " --png " + png + " --csv " + csv),
               0);
     const Detection d = read_json(json);
     EXPECT_FALSE(d.grasps.empty());
@@ -94,6 +94,32 @@ TEST(Cli, DemoWritesGraspsAndPicture) {
   EXPECT_FALSE(d.grasps.empty());
   EXPECT_TRUE(test::file_exists(out + "/grasps.png"));
   EXPECT_TRUE(test::file_exists(out + "/scene.pcd"));
+  // By default the demo scores with Dome's shipped, trained lenet-15.
+  EXPECT_NE(d.metadata["classifier"].get<std::string>().find("lenet-15-relu.dwt"),
+            std::string::npos);
+  EXPECT_EQ(d.metadata["classifier_trained"], true);
+}
+
+TEST(Cli, ShippedNetworksAreChosenByName) {
+  DOME_REQUIRE_SHARED("data/gpd/krylon.pcd");
+  const std::string cloud = test::shared_dir() + "/data/gpd/krylon.pcd";
+  const std::string json = test::data_dir() + "/krylon_shipped.json";
+  ASSERT_EQ(
+      run("detect " + cloud + " --classifier lenet-3 --samples 60 --threads 2 --json " + json), 0);
+  Detection d = read_json(json);
+  EXPECT_NE(d.metadata["classifier"].get<std::string>().find("lenet-3-relu.dwt"),
+            std::string::npos);
+  // The quarter-dome default: shipped psn-196 proposals and lenet-4.
+  ASSERT_EQ(run("detect " + cloud + " --pipeline qd --samples 60 --threads 2 --json " + json), 0);
+  d = read_json(json);
+  EXPECT_NE(d.metadata["classifier"].get<std::string>().find("lenet-4-relu.dwt"),
+            std::string::npos);
+  EXPECT_EQ(d.metadata["proposal_trained"], true);
+  // Weights trained for GPD's hand are refused for another gripper.
+  EXPECT_EQ(run("detect " + cloud + " --gripper robotiq-2f85"), 1);
+  EXPECT_EQ(run("detect " + cloud + " --classifier lenet-7"), 1);   // unknown
+  EXPECT_EQ(run("detect " + cloud + " --proposals antipodal"), 1);  // gpd: no proposals
+  EXPECT_EQ(run("detect " + cloud + " --classifier lenet-3 --weights x.dwt"), 1);  // both
 }
 
 }  // namespace

@@ -14,23 +14,30 @@
 #include "dome/detect/render.hpp"
 #include "dome/sim/depth_camera.hpp"
 #include "dome/sim/scene.hpp"
+#include "network_choice.hpp"
 #include "progress.hpp"
 
 namespace dome::cli {
 namespace {
 
 const char* kUsage =
-    "usage: dome demo [--out DIR] [--pipeline gpd|qd] [--weights FILE] [--seed N] [--objects N]\n"
+    "usage: dome demo [--out DIR] [--pipeline gpd|qd] [network options] [--seed N] [--objects N]\n"
     "                 [--threads N] [--samples N]\n"
     "  Builds a synthetic tabletop scene (a table and a few boxes, cylinders and spheres),\n"
-    "  renders it with a simulated depth camera, detects grasps and writes DIR/scene.pcd,\n"
-    "  DIR/grasps.json and DIR/grasps.png (default DIR: dome-demo).\n";
+    "  renders it with a simulated depth camera, detects grasps with Dome's shipped weights\n"
+    "  (or the networks chosen below) and writes DIR/scene.pcd, DIR/grasps.json and\n"
+    "  DIR/grasps.png (default DIR: dome-demo).\n" DOME_NETWORK_USAGE;
 
 int run(const Args& args) {
   ArgParser p(args, kUsage);
   const std::string out = p.option("--out", "dome-demo");
   const std::string pipeline = p.option("--pipeline", "gpd");
-  const std::string weights = p.option("--weights");
+  NetworkOptions nets;
+  nets.weights = p.option("--weights");
+  nets.classifier = p.option("--classifier");
+  nets.proposal_weights = p.option("--proposal-weights");
+  nets.proposals = p.option("--proposals");
+  nets.gripper = p.option("--gripper");
   const uint64_t seed = std::stoull(p.option("--seed", "1"));
   const int objects = std::stoi(p.option("--objects", "5"));
   const int threads = std::stoi(p.option("--threads", "2"));
@@ -52,7 +59,7 @@ int run(const Args& args) {
 
   detect::DetectorConfig cfg;
   cfg.pipeline = detect::pipeline_from_name(pipeline);
-  cfg.classifier_weights = weights;
+  choose_networks(nets, cfg);
   cfg.camera_positions = {camera.position()};
   cfg.camera_rotation = camera.pose.linear();
   const Eigen::AlignedBox3d ws = scene.workspace();
@@ -90,7 +97,10 @@ int run(const Args& args) {
   std::printf("stage timings (s, %d threads):\n", threads);
   for (const auto& [name, s] : d.timings.stages) std::printf("  %-12s %9.4f\n", name.c_str(), s);
   std::printf("  %-12s %9.4f\n", "total", d.timings.total);
-  std::printf("%zu grasps (classifier: %s)\n", d.grasps.size(), detector.classifier_name().c_str());
+  std::printf("%zu grasps (classifier: %s", d.grasps.size(), detector.classifier_name().c_str());
+  if (cfg.pipeline == detect::Pipeline::QuarterDome)
+    std::printf(", proposals: %s", detector.proposal_name().c_str());
+  std::printf(")\n");
   detect::write_json(d, out + "/grasps.json");
 
   // Draw with the simulated camera itself, at twice its resolution.

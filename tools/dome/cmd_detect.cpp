@@ -8,6 +8,7 @@
 #include "dome/detect/grasp_io.hpp"
 #include "dome/detect/preprocess.hpp"
 #include "dome/detect/render.hpp"
+#include "network_choice.hpp"
 #include "progress.hpp"
 
 namespace dome::cli {
@@ -16,11 +17,8 @@ namespace {
 const char* kUsage =
     "usage: dome detect CLOUD.pcd|CLOUD.ply [options]\n"
     "  Detects 6-DOF parallel-jaw grasps and prints the time of every stage.\n"
-    "  --pipeline gpd|qd       GPD's geometric candidates (default) or the quarter-dome proposals\n"
-    "  --weights FILE          classifier weights (Dome native file; lenet-15/12/3 for gpd, "
-    "lenet-4 for qd)\n"
-    "  --classifier antipodal  score with the antipodal test (default when no --weights)\n"
-    "  --proposal-weights FILE psn-196 weights for --pipeline qd (default: antipodal proposals)\n"
+    "  --pipeline gpd|qd       GPD's geometric candidates (default) or the quarter-dome "
+    "proposals\n" DOME_NETWORK_USAGE
     "  --config FILE.cfg       GPD configuration file (keys that apply are used; others warned)\n"
     "  --threads N             threads (default: the config's num_threads, else 1; 0 = all cores)\n"
     "  --samples N             points to sample (default: config / 500)\n"
@@ -51,9 +49,12 @@ int parse_int(const std::string& s, const char* what) {
 int run(const Args& args) {
   ArgParser p(args, kUsage);
   const std::string pipeline = p.option("--pipeline", "gpd");
-  const std::string weights = p.option("--weights");
-  const std::string classifier = p.option("--classifier");
-  const std::string proposal = p.option("--proposal-weights");
+  NetworkOptions nets;
+  nets.weights = p.option("--weights");
+  nets.classifier = p.option("--classifier");
+  nets.proposal_weights = p.option("--proposal-weights");
+  nets.proposals = p.option("--proposals");
+  nets.gripper = p.option("--gripper");
   const std::string cfg_file = p.option("--config");
   const std::string threads = p.option("--threads");
   const std::string samples = p.option("--samples");
@@ -65,10 +66,6 @@ int run(const Args& args) {
   const auto pos = p.positional();
   p.finish();
   if (pos.size() != 1) throw Error(std::string("expected one point cloud file\n") + kUsage);
-  if (!classifier.empty() && classifier != "antipodal")
-    throw Error("--classifier: only 'antipodal' is built in (use --weights FILE for a network)");
-  if (!classifier.empty() && !weights.empty())
-    throw Error("give either --weights or --classifier antipodal");
 
   detect::DetectorConfig cfg;
   if (!cfg_file.empty()) {
@@ -77,9 +74,7 @@ int run(const Args& args) {
     for (const auto& w : warnings) std::cerr << "dome detect: warning: " << w << "\n";
   }
   cfg.pipeline = detect::pipeline_from_name(pipeline);
-  if (!weights.empty()) cfg.classifier_weights = weights;
-  if (!classifier.empty()) cfg.classifier_weights.clear();
-  cfg.proposal_weights = proposal;
+  choose_networks(nets, cfg);
   if (!threads.empty()) cfg.num_threads = parse_int(threads, "--threads");
   if (!samples.empty()) cfg.num_samples = cfg.qd_samples = parse_int(samples, "--samples");
   if (!seed.empty()) cfg.seed = static_cast<uint64_t>(parse_int(seed, "--seed"));

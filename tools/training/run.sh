@@ -10,7 +10,7 @@
 #     --gripper gpd-default (default) | robotiq-2f85
 #     --out    run folder (default runs/SIZE-GRIPPER)
 #     --threads N   generator / trainer threads (default 2)
-#     --epochs N    maximum epochs (default by size: 3, 8, 12, 25; early stopping may end sooner)
+#     --epochs N    maximum epochs (default by size: 3, 8, 8, 25; early stopping may end sooner)
 # Finished stages are kept: rerunning resumes (dataset chunks and trained
 # weights already present are skipped; delete the run folder to start over).
 # Environment: DOME (the dome program, default build/dome), PYTHON (/usr/bin/python3).
@@ -34,7 +34,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 case "$SIZE" in
-  tiny) E=3 SCENES=4 ;; small) E=8 SCENES=10 ;; default) E=12 SCENES=30 ;; large) E=25 SCENES=60 ;;
+  tiny) E=3 SCENES=4 ;; small) E=8 SCENES=10 ;; default) E=8 SCENES=30 ;; large) E=25 SCENES=60 ;;
   *) echo "run.sh: SIZE must be tiny, small, default or large" >&2; exit 1 ;;
 esac
 EPOCHS="${EPOCHS:-$E}"
@@ -58,7 +58,7 @@ for m in lenet-15 lenet-12 lenet-3 lenet-4 psn-196; do
   w="$OUT/weights/$m-relu.dwt"
   if [[ -f "$w" ]]; then echo "run.sh: $w exists, skipped"; continue; fi
   stage "train-$m-relu" "$PYTHON" "$HERE/train.py" --data "$OUT/data/$m" --model "$m-relu" --out "$w" \
-    --epochs "$EPOCHS" --patience 3 --threads "$THREADS" --report "$OUT/reports/$m-relu.json" 2>&1 | tee "$OUT/logs/train-$m-relu.log"
+    --epochs "$EPOCHS" --patience 2 --threads "$THREADS" --report "$OUT/reports/$m-relu.json" 2>&1 | tee "$OUT/logs/train-$m-relu.log"
 done
 
 PIPES=""

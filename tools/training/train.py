@@ -68,6 +68,8 @@ def main():
     ap.add_argument("--lr", type=float, default=0.01)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--fp32", action="store_true",
+                    help="store every tensor as f32 (default: tensors of >= 65536 values, i.e. fc1, as f16)")
     ap.add_argument("--report", help="write the training report (JSON) here")
     args = ap.parse_args()
 
@@ -132,7 +134,8 @@ def main():
               "train_images": int(len(xtr)), "val_images": int(len(xva)),
               "epochs_run": len(history), "best_epoch": best["epoch"], "history": history,
               "recipe": {"optimizer": "SGD", "momentum": 0.9, "lr": args.lr, "lr_decay_per_epoch": 0.96,
-                         "batch": args.batch, "seed": args.seed, "early_stopping_patience": args.patience},
+                         "batch": args.batch, "seed": args.seed, "early_stopping_patience": args.patience,
+                         "max_epochs": args.epochs, "threads": args.threads},
               "seconds": time.time() - started, "torch": torch.__version__, "test": {}}
     for split in ("val", "test_instances", "test_family"):
         xs, ys = dataset.load_split(args.data, split)
@@ -156,7 +159,7 @@ def main():
                                                   "epochs_run", "best_epoch", "recipe", "test")},
             "input": "encoder 8-bit values 0..255 as float (the 1/255 scale is folded into conv1)",
             "encoder": manifest.get("encoder", {}), "hand_geometry": manifest.get("hand_geometry", {})}
-    dome_weights.write(args.out, model, tensors, meta)
+    dome_weights.write(args.out, model, tensors, meta, half_from=None if args.fp32 else 65536)
     print("train: wrote %s (best epoch %d, held-out loss %.4f)" % (args.out, best["epoch"], best["loss"]), flush=True)
     if args.report:
         with open(args.report, "w") as f:
