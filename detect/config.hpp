@@ -81,6 +81,9 @@ struct DetectorConfig {
   std::string classifier_weights;  // native weight file; empty: antipodal classifier
   std::string proposal_weights;    // quarter dome: PSN-196 file; empty: antipodal proposals
   int qd_samples = 500, qd_top_k = 20, qd_subsample = 300;
+  // Opt-in: the networks' convolutions with bfloat16 operands and fp32 sums
+  // (NetworkOptions::bf16; AVX-512 BF16 CPUs only, ignored elsewhere).
+  bool bf16 = false;
 
   // Throws dome::Error naming the parameter for out-of-range values.
   void validate() const;

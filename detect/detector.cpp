@@ -17,6 +17,7 @@
 #include "dome/encoders/grasp_image.hpp"
 #include "dome/encoders/proposal_maps.hpp"
 #include "dome/engine/error.hpp"
+#include "dome/engine/kernels/bf16.hpp"
 #include "dome/engine/network.hpp"
 #include "dome/engine/thread_pool.hpp"
 #include "dome/models/models.hpp"
@@ -31,8 +32,9 @@ namespace {
 // stays allocated in the free list for the next call.
 class NetworkPool {
  public:
-  NetworkPool(const WeightFile& w, int threads)
-      : proto_(std::make_shared<Network>(w.model, w.tensors, NetworkOptions{threads})),
+  NetworkPool(const WeightFile& w, int threads, bool bf16)
+      : proto_(std::make_shared<Network>(w.model, w.tensors,
+                                         NetworkOptions{threads, active_isa(), bf16})),
         free_([p = proto_] { return std::make_unique<Network>(*p); }) {}
   FreeList<Network>::Lease acquire() { return free_.acquire(); }
   const Network& prototype() const { return *proto_; }
@@ -50,7 +52,8 @@ struct LoadedNet {
   std::unique_ptr<ProposalNet> psn;   // proposal net
 };
 
-std::unique_ptr<LoadedNet> load_net(const std::string& path, int threads, bool proposal) {
+std::unique_ptr<LoadedNet> load_net(const std::string& path, int threads, bool bf16,
+                                    bool proposal) {
   if (path.empty()) return nullptr;
   WeightFile w = WeightFile::read(path);
   auto n = std::make_unique<LoadedNet>();
@@ -59,9 +62,9 @@ std::unique_ptr<LoadedNet> load_net(const std::string& path, int threads, bool p
   n->metadata = w.metadata;
   n->name = path + (n->trained ? "" : " (untrained)");
   if (!proposal)
-    n->pool = std::make_unique<NetworkPool>(w, threads);
+    n->pool = std::make_unique<NetworkPool>(w, threads, bf16);
   else if (models::is_proposal_model(w.model))
-    n->psn = std::make_unique<ProposalNet>(w, threads);
+    n->psn = std::make_unique<ProposalNet>(w, threads, bf16);
   else
     throw Error("proposal weights '" + path + "': not a psn-196 model");
   return n;
@@ -96,8 +99,8 @@ Detector::Detector(DetectorConfig config) : impl_(std::make_unique<Impl>()) {
   const int net_threads = c.num_threads <= 0 ? ThreadPool::hardware_threads() : c.num_threads;
   if (!c.proposal_weights.empty() && c.pipeline != Pipeline::QuarterDome)
     throw Error("proposal weights are only used by the quarter-dome pipeline (--pipeline qd)");
-  impl_->classifier = load_net(c.classifier_weights, net_threads, false);
-  impl_->proposal = load_net(c.proposal_weights, net_threads, true);
+  impl_->classifier = load_net(c.classifier_weights, net_threads, c.bf16, false);
+  impl_->proposal = load_net(c.proposal_weights, net_threads, c.bf16, true);
   if (impl_->proposal && impl_->proposal->psn->outputs() != models::kProposalOutputs)
     throw Error("proposal weights '" + c.proposal_weights + "': the net has " +
                 std::to_string(impl_->proposal->psn->outputs()) + " outputs, expected " +
@@ -181,6 +184,7 @@ Detection Detector::detect(const ProcessedCloud& cloud, const ProgressFn& progre
         "min(1, viable contacts / min_viable); raw_score = viable contacts on the weaker side. ";
   d.metadata["notes"] = note;
   d.metadata["seed"] = c.seed;
+  d.metadata["bf16"] = c.bf16 && active_isa() == Isa::Avx512 && simd::bf16_supported();
   d.metadata["threads"] = pool.size();
   return d;
 }

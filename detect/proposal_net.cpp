@@ -71,11 +71,13 @@ struct ProposalNet::Impl {
               Tensor& tail_in, ThreadPool& pool) const;
 };
 
-ProposalNet::ProposalNet(const WeightFile& w, int threads) : impl_(std::make_unique<Impl>()) {
+ProposalNet::ProposalNet(const WeightFile& w, int threads, bool bf16)
+    : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.model = w.model;
   m.threads = threads;
-  auto proto = std::make_shared<Network>(w.model, w.tensors, NetworkOptions{threads});
+  auto proto =
+      std::make_shared<Network>(w.model, w.tensors, NetworkOptions{threads, active_isa(), bf16});
   m.full =
       std::make_unique<FreeList<Network>>([proto] { return std::make_unique<Network>(*proto); });
   const Shape in = w.model.input;
@@ -101,7 +103,8 @@ ProposalNet::ProposalNet(const WeightFile& w, int threads) : impl_(std::make_uni
   tail.name = w.model.name + "-after-conv1";
   tail.input = w.model.layer_output_shapes()[i - 1];
   tail.layers.assign(L.begin() + static_cast<long>(i), L.end());
-  auto tail_proto = std::make_shared<Network>(tail, w.tensors, NetworkOptions{threads});
+  auto tail_proto =
+      std::make_shared<Network>(tail, w.tensors, NetworkOptions{threads, active_isa(), bf16});
   m.tail = std::make_unique<FreeList<Network>>(
       [tail_proto] { return std::make_unique<Network>(*tail_proto); });
   m.shared = true;

@@ -38,8 +38,9 @@ class ProposalNet {
  public:
   enum class Mode { SharedConv1, PerCrop };
 
-  // threads: the networks' thread count (<= 0: all hardware threads).
-  ProposalNet(const WeightFile& weights, int threads);
+  // threads: the networks' thread count (<= 0: all hardware threads); bf16:
+  // NetworkOptions::bf16 for the networks (the whole-map conv1 stays fp32).
+  ProposalNet(const WeightFile& weights, int threads, bool bf16 = false);
   ~ProposalNet();
 
   const ModelDesc& model() const;

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "dome/engine/error.hpp"
+#include "dome/engine/kernels/bf16.hpp"
 #include "dome/engine/kernels/reference.hpp"
 #include "dome/engine/kernels/simd.hpp"
 
@@ -23,7 +24,9 @@ struct ImageStep {
   bool relu = false;
   bool pool2 = false;
   bool fast = false;  // SIMD flat kernel
+  bool bf16 = false;  // ... with bf16 operands (NetworkOptions::bf16)
   Tensor weight, bias, packed;
+  std::vector<uint32_t> packed_bf16;
   simd::ConvGeom geom{};
   // Pool
   int pool_kernel = 0, pool_stride = 0;
@@ -52,14 +55,17 @@ struct Network::Plan {
   size_t image_out = 0;     // floats per image leaving the per-image stage
   size_t flat_scratch = 0;  // per-thread conv scratch
   size_t act_scratch = 0;   // per-thread ping-pong activation buffers
+  size_t pair_scratch = 0;  // per-thread bf16 pair planes
+  bool bf16 = false;
   int outputs = 0;
 };
 
 struct Network::Workspace {
   int batch_capacity = 0;
-  Tensor stage_out;                      // N x image_out
-  std::vector<Tensor> batch_bufs;        // one per batch step that writes a new buffer
-  std::vector<Tensor> flat, act0, act1;  // per thread
+  Tensor stage_out;                          // N x image_out
+  std::vector<Tensor> batch_bufs;            // one per batch step that writes a new buffer
+  std::vector<Tensor> flat, act0, act1;      // per thread
+  std::vector<std::vector<uint32_t>> pairs;  // per thread, bf16 path
 };
 
 namespace {
@@ -118,7 +124,9 @@ void pack_fc(BatchStep& s, const simd::KernelSet& ks) {
 }
 
 std::shared_ptr<Network::Plan> compile(const ModelDesc& model,
-                                       const std::map<std::string, Tensor>& weights, Isa isa) {
+                                       const std::map<std::string, Tensor>& weights, Isa isa,
+                                       bool bf16) {
+  bf16 = bf16 && isa == Isa::Avx512 && simd::bf16_supported();
   auto plan = std::make_shared<Network::Plan>();
   plan->model = model;
   plan->isa = isa;
@@ -156,6 +164,17 @@ std::shared_ptr<Network::Plan> compile(const ModelDesc& model,
       }
       s.fast = plan->ks && unit && (l.kernel == 3 || l.kernel == 5);
       if (s.fast) pack_conv(s, *plan->ks);
+      if (s.fast && bf16) {
+        s.bf16 = plan->bf16 = true;
+        const int pairs = (s.geom.C + 1) / 2;
+        s.packed_bf16.resize(static_cast<size_t>(s.geom.groups) * pairs * l.kernel * l.kernel *
+                             s.geom.Q);
+        simd::pack_conv_bf16(s.weight.data(), l.out, s.geom.C, l.kernel, s.geom.Q,
+                             s.packed_bf16.data());
+        // Pair planes plus one vector of slack the flat kernel may read.
+        plan->pair_scratch =
+            std::max(plan->pair_scratch, static_cast<size_t>(pairs) * s.geom.H * s.geom.W + 64);
+      }
       s.out = out;
       const size_t conv_out = elems({l.out, (cur[1] + 2 * l.pad - l.kernel) / l.stride + 1,
                                      (cur[2] + 2 * l.pad - l.kernel) / l.stride + 1});
@@ -233,7 +252,7 @@ struct Rows {
 
 Network::Network(const ModelDesc& model, const std::map<std::string, Tensor>& weights,
                  const NetworkOptions& options)
-    : plan_(compile(model, weights, options.isa)),
+    : plan_(compile(model, weights, options.isa, options.bf16)),
       ws_(std::make_unique<Workspace>()),
       pool_(std::make_unique<ThreadPool>(options.threads)) {}
 
@@ -247,6 +266,7 @@ Network::Network(const Network& other)
 
 const ModelDesc& Network::model() const { return plan_->model; }
 Isa Network::isa() const { return plan_->isa; }
+bool Network::bf16() const { return plan_->bf16; }
 int Network::threads() const { return pool_->size(); }
 void Network::set_threads(int threads) { pool_ = std::make_unique<ThreadPool>(threads); }
 Shape Network::input_shape() const { return plan_->model.input; }
@@ -275,7 +295,9 @@ void Network::run(const Tensor& input, Tensor& output) {
     ws.flat.resize(nthreads);
     ws.act0.resize(nthreads);
     ws.act1.resize(nthreads);
+    ws.pairs.resize(nthreads);
     for (int t = 0; t < nthreads; ++t) {
+      ws.pairs[t].assign(p.pair_scratch, 0u);
       ws.flat[t].resize({static_cast<int>(std::max<size_t>(p.flat_scratch, 1))});
       ws.act0[t].resize({static_cast<int>(std::max<size_t>(p.act_scratch, 1))});
       ws.act1[t].resize({static_cast<int>(std::max<size_t>(p.act_scratch, 1))});
@@ -306,7 +328,13 @@ void Network::run(const Tensor& input, Tensor& output) {
           const LayerDesc& l = s.layer;
           if (s.fast) {
             const simd::ConvGeom& g = s.geom;
-            ks->conv_flat(src, g, s.packed.data(), flat);
+            if (s.bf16) {
+              uint32_t* pairs = ws.pairs[thread].data();
+              simd::to_bf16_pairs(src, g.C, static_cast<long>(g.H) * g.W, pairs);
+              simd::conv_flat_bf16(pairs, g, s.packed_bf16.data(), flat);
+            } else {
+              ks->conv_flat(src, g, s.packed.data(), flat);
+            }
             if (s.pool2)
               ks->pool2_bias_act(flat, l.out, g.cstride, g.W, g.OH, g.OW, s.bias.data(), s.relu,
                                  dst);

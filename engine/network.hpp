@@ -31,6 +31,11 @@ namespace dome {
 struct NetworkOptions {
   int threads = 0;         // <= 0: all hardware threads
   Isa isa = active_isa();  // which kernels to run
+  // Opt-in: run the convolutions with bfloat16 operands and fp32 sums
+  // (engine/kernels/bf16.hpp), about twice as fast, results within bf16
+  // rounding of fp32. Used only with isa = Avx512 on a CPU with avx512_bf16;
+  // otherwise ignored (bf16() says which).
+  bool bf16 = false;
 };
 
 class Network {
@@ -50,6 +55,7 @@ class Network {
 
   const ModelDesc& model() const;
   Isa isa() const;
+  bool bf16() const;  // true if some convolution runs in bf16
   int threads() const;
   void set_threads(int threads);  // rebuilds the pool
   Shape input_shape() const;      // per image {C, H, W}

@@ -6,13 +6,15 @@
 //   dome bench --json --suite qd --threads 2
 //
 // Suite "qd": untrained PSN-196 proposal net + LeNet-4, the published 500 /
-// 20 / 300; suite "qd-antipodal": no weights, every orientation scored by the
-// antipodal test of the pushed hand (--suite qd-antipodal).
+// 20 / 300 (pipeline "qd"; "qd-bf16" the same with DetectorConfig::bf16); suite "qd-antipodal": no
+// weights, every orientation scored by the antipodal test of the pushed hand (--suite
+// qd-antipodal).
 #include <algorithm>
 #include <map>
 
 #include "bench_suite.hpp"
 #include "dome/detect/detector.hpp"
+#include "dome/engine/kernels/bf16.hpp"
 #include "dome/models/models.hpp"
 #include "dome/sim/depth_camera.hpp"
 #include "dome/sim/scene.hpp"
@@ -85,6 +87,9 @@ void run(const BenchOptions& options, const BenchEmit& emit, bool antipodal) {
       cfg.classifier_weights = l4;
       cfg.proposal_weights = psn;
       time_pipeline(cfg, in, "qd", threads, repeats, emit);
+      // The opt-in bf16 convolutions, where the CPU has them.
+      cfg.bf16 = true;
+      if (simd::bf16_supported()) time_pipeline(cfg, in, "qd-bf16", threads, repeats, emit);
     }
   }
 }

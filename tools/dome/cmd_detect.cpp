@@ -25,6 +25,7 @@ const char* kUsage =
     "  --seed N                sampling seed (default 1)\n"
     "  --camera \"X Y Z\"        camera position (default: the config's, else the origin)\n"
     "  --top N                 grasps to keep (num_selected, default 100)\n"
+    "  --bf16                  opt-in: network convolutions in bfloat16 (AVX-512 BF16 CPUs)\n"
     "  --json OUT  --csv OUT  --png OUT   outputs\n"
     "  Exit codes: 0 ok, 1 bad input, 2 internal error.\n";
 
@@ -61,6 +62,7 @@ int run(const Args& args) {
   const std::string seed = p.option("--seed");
   const std::string camera = p.option("--camera");
   const std::string top = p.option("--top");
+  const bool bf16 = p.has("--bf16");
   const std::string json_out = p.option("--json"), csv_out = p.option("--csv"),
                     png_out = p.option("--png");
   const auto pos = p.positional();
@@ -75,6 +77,7 @@ int run(const Args& args) {
   }
   cfg.pipeline = detect::pipeline_from_name(pipeline);
   choose_networks(nets, cfg);
+  cfg.bf16 = cfg.bf16 || bf16;
   if (!threads.empty()) cfg.num_threads = parse_int(threads, "--threads");
   if (!samples.empty()) cfg.num_samples = cfg.qd_samples = parse_int(samples, "--samples");
   if (!seed.empty()) cfg.seed = static_cast<uint64_t>(parse_int(seed, "--seed"));
