@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "dome/detect/free_list.hpp"
+#include "dome/detect/window_sum.hpp"
 #include "dome/engine/error.hpp"
 #include "dome/engine/kernels/reference.hpp"
 #include "dome/engine/kernels/simd.hpp"
@@ -198,7 +199,7 @@ void ProposalNet::Impl::gather(const std::vector<int>& rows, const std::vector<i
   // Tasks are output channels, so one channel's three planes stay in cache
   // while all samples read their windows of them.
   pool.parallel_for(O, [&](int o, int) {
-    float s0[1024], s1[1024];  // one conv1 output row, crop - kernel + 1 <= 1024
+    float s1[1024];  // one conv1 output row, crop - kernel + 1 <= 1024
     const float b = bias[static_cast<size_t>(o)];
     for (int k = 0; k < count; ++k) {
       const int n = begin + k;
@@ -214,25 +215,13 @@ void ProposalNet::Impl::gather(const std::vector<int>& rows, const std::vector<i
       const float* w2 =
           s.planes[2].data() + o * cs + static_cast<long>(rows[3 * n + 2]) * ld + cols[3 * n + 2];
       if (pool2) {
-        for (int py = 0; py < PC; ++py) {
-          const long r0 = 2L * py * ld, r1 = r0 + ld;
-          for (int x = 0; x < C; ++x) {
-            const float a = w0[r0 + x] + w1[r0 + x] + w2[r0 + x];
-            const float c = w0[r1 + x] + w1[r1 + x] + w2[r1 + x];
-            s0[x] = std::max(a, c);
-          }
-          float* o_row = dst + static_cast<long>(py) * PC;
-          for (int px = 0; px < PC; ++px) {
-            float v = std::max(s0[2 * px], s0[2 * px + 1]) + b;
-            o_row[px] = relu ? std::max(v, 0.f) : v;
-          }
-        }
+        window_sum_pool2(w0, w1, w2, ld, C, b, relu, dst);
       } else {
         for (int y = 0; y < C; ++y) {
           const long r = static_cast<long>(y) * ld;
           float* o_row = dst + static_cast<long>(y) * C;
           for (int x = 0; x < C; ++x) s1[x] = w0[r + x] + w1[r + x] + w2[r + x] + b;
-          for (int x = 0; x < C; ++x) o_row[x] = relu ? std::max(s1[x], 0.f) : s1[x];
+          for (int x = 0; x < C; ++x) o_row[x] = relu && !(s1[x] > 0) ? 0.f : s1[x];
         }
       }
     }

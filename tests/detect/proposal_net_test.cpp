@@ -5,7 +5,9 @@
 
 #include <random>
 
+#include "dome/detect/window_sum.hpp"
 #include "dome/engine/error.hpp"
+#include "dome/engine/isa.hpp"
 #include "dome/models/models.hpp"
 #include "dome/weights/weight_file.hpp"
 #include "test_util.hpp"
@@ -161,6 +163,25 @@ TEST(ProposalNet, ProbabilitiesAgreeWithSigmoid) {
   for (size_t i = 0; i < plain.size(); ++i)
     if (!st.flags[i / 196]) EXPECT_NEAR(shared[i], plain[i], 1e-4f) << i;
   EXPECT_GT(t.get("conv1_maps"), 0.0);
+}
+
+TEST(ProposalNet, WindowSumSimdIsBitIdenticalToPlain) {
+  if (!cpu_supports(Isa::Avx512)) GTEST_SKIP() << "no AVX-512 on this CPU";
+  std::mt19937 rng(test::test_seed());
+  std::uniform_real_distribution<float> u(-3.f, 3.f);
+  const long ld = 70;
+  std::vector<float> planes(3 * ld * 72 + 64);
+  for (auto& v : planes) v = u(rng);
+  for (int C : {2, 6, 20, 32, 34, 56, 64, 66})
+    for (bool relu : {false, true}) {
+      std::vector<float> a(static_cast<size_t>(C * C / 4) + 1, 7.f), b = a;
+      const float* w0 = planes.data() + 3;
+      const float* w1 = planes.data() + ld * 72 + 1;
+      const float* w2 = planes.data() + 2 * ld * 72 + 5;
+      window_sum_pool2_plain(w0, w1, w2, ld, C, 0.25f, relu, a.data());
+      window_sum_pool2_avx512(w0, w1, w2, ld, C, 0.25f, relu, b.data());
+      EXPECT_EQ(a, b) << "C " << C << " relu " << relu;  // including the untouched last element
+    }
 }
 
 TEST(ProposalNet, RejectsMismatchedCropSize) {
