@@ -376,16 +376,14 @@ Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
     StageTimer t(d.timings, "push", progress);
     std::vector<Grasp> slots(kept.size());
     std::vector<char> ok(kept.size(), 0);
-    const double reach = hand_reach(config.hand);
     pool.parallel_for(static_cast<int>(kept.size()), [&](int k, int) {
-      thread_local std::vector<int> nbh;
-      thread_local std::vector<float> d2;
+      thread_local QdScratch scratch;
       const auto [si, o] = kept[static_cast<size_t>(k)];
       const int s = samples[static_cast<size_t>(si)];
-      cloud.radius_search(cloud.points[static_cast<size_t>(s)], reach, nbh, d2);
+      gather_for_push(cloud, s, config.hand, scratch);
       Grasp& g = slots[static_cast<size_t>(k)];
       ok[static_cast<size_t>(k)] =
-          pushed_grasp(cloud, s, nbh, orientations[static_cast<size_t>(o)], config, g);
+          pushed_grasp_local(cloud, s, orientations[static_cast<size_t>(o)], config, scratch, g);
       g.orientation_index = o;
     });
     for (size_t k = 0; k < kept.size(); ++k)

@@ -13,6 +13,7 @@
 #include "dome/detect/cloud.hpp"
 #include "dome/detect/config.hpp"
 #include "dome/detect/grasp.hpp"
+#include "dome/detect/local_points.hpp"
 
 namespace dome::detect {
 
@@ -27,6 +28,21 @@ double hand_reach(const HandGeometry& hand);
 // nothing lies between them. `nbh` is the neighbourhood within hand_reach.
 bool pushed_grasp(const ProcessedCloud& cloud, int sample_index, const std::vector<int>& nbh,
                   const Eigen::Matrix3d& R, const DetectorConfig& cfg, Grasp& out);
+
+// The same as pushed_grasp (identical results, tested) on the sample's
+// neighbourhood in structure-of-arrays form, gathered once per sample and
+// scanned with the SIMD hand-frame tests of detect/hand_search.hpp: what the
+// pipeline runs, the plain version being the reference.
+struct QdScratch {
+  LocalPoints local;
+  std::vector<float> x, y;
+  std::vector<int> inside;
+};
+// Gathers the neighbourhood of `sample_index` (within hand_reach) into s.local.
+void gather_for_push(const ProcessedCloud& cloud, int sample_index, const HandGeometry& hand,
+                     QdScratch& s);
+bool pushed_grasp_local(const ProcessedCloud& cloud, int sample_index, const Eigen::Matrix3d& R,
+                        const DetectorConfig& cfg, QdScratch& s, Grasp& out);
 
 // Labels (or, with no trained proposal net, scores) every orientation at a
 // sample: score = the antipodal score of the pushed grasp (0..1), -1 where
