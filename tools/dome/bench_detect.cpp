@@ -9,6 +9,7 @@
 #include <map>
 
 #include "bench_suite.hpp"
+#include "bench_tabletop.hpp"
 #include "dome/detect/detector.hpp"
 #include "dome/detect/gpd_candidates.hpp"
 #include "dome/detect/preprocess.hpp"
@@ -80,28 +81,6 @@ double gpd_figure(const std::string& what, int threads) {
   const auto it = f.find(what);
   if (it == f.end() || (threads != 1 && threads != 2)) return 0;
   return threads == 1 ? it->second.first : it->second.second;
-}
-
-detect::InputCloud tabletop_cloud(detect::DetectorConfig& cfg) {
-  sim::TabletopOptions so;
-  so.seed = 1;
-  so.num_objects = 6;
-  so.intrinsics = sim::CameraIntrinsics::from_fov(400, 300, 58);
-  so.camera_distance = 0.6;
-  const sim::TabletopScene scene = sim::make_tabletop_scene(so);
-  sim::DepthCamera cam = scene.camera;
-  cam.noise.sigma_at_1m = 0.001;
-  const sim::RayCaster caster(scene.combined());
-  detect::InputCloud in;
-  in.cloud = caster.render(cam, 2).cloud;
-  in.source = "synthetic tabletop";
-  cfg.camera_positions = {cam.position()};
-  cfg.camera_rotation = cam.pose.linear();
-  const auto ws = scene.workspace();
-  cfg.workspace = {
-      {ws.min().x(), ws.max().x(), ws.min().y(), ws.max().y(), ws.min().z(), ws.max().z()}};
-  cfg.workspace_grasps = cfg.workspace;
-  return in;
 }
 
 void run_detect(const BenchOptions& options, const BenchEmit& emit) {

@@ -13,6 +13,7 @@
 #include <map>
 
 #include "bench_suite.hpp"
+#include "bench_tabletop.hpp"
 #include "dome/detect/detector.hpp"
 #include "dome/engine/kernels/bf16.hpp"
 #include "dome/models/models.hpp"
@@ -26,30 +27,6 @@ namespace {
 double median_of(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
-}
-
-// The `detect` suite's tabletop scene (bench_detect.cpp): 6 objects, seed 1,
-// 400 x 300 pixels at 0.6 m.
-detect::InputCloud qd_tabletop(detect::DetectorConfig& cfg) {
-  sim::TabletopOptions so;
-  so.seed = 1;
-  so.num_objects = 6;
-  so.intrinsics = sim::CameraIntrinsics::from_fov(400, 300, 58);
-  so.camera_distance = 0.6;
-  const sim::TabletopScene scene = sim::make_tabletop_scene(so);
-  sim::DepthCamera cam = scene.camera;
-  cam.noise.sigma_at_1m = 0.001;
-  const sim::RayCaster caster(scene.combined());
-  detect::InputCloud in;
-  in.cloud = caster.render(cam, 2).cloud;
-  in.source = "synthetic tabletop";
-  cfg.camera_positions = {cam.position()};
-  cfg.camera_rotation = cam.pose.linear();
-  const auto ws = scene.workspace();
-  cfg.workspace = {
-      {ws.min().x(), ws.max().x(), ws.min().y(), ws.max().y(), ws.min().z(), ws.max().z()}};
-  cfg.workspace_grasps = cfg.workspace;
-  return in;
 }
 
 void time_pipeline(const detect::DetectorConfig& cfg, const detect::InputCloud& in,
@@ -78,7 +55,7 @@ void run(const BenchOptions& options, const BenchEmit& emit, bool antipodal) {
   random_weights(models::psn196(false), 1).write(psn);
   for (int threads : options.threads) {
     detect::DetectorConfig cfg;
-    const detect::InputCloud in = qd_tabletop(cfg);
+    const detect::InputCloud in = tabletop_cloud(cfg);
     cfg.num_threads = threads;
     cfg.pipeline = detect::Pipeline::QuarterDome;
     if (antipodal) {
