@@ -19,6 +19,16 @@ Pipeline pipeline_from_name(const std::string& name) {
   throw Error("unknown pipeline '" + name + "' (expected gpd or qd)");
 }
 
+DetectorConfig::ProposalCentre proposal_centre_from_name(const std::string& name) {
+  if (name == "cloud") return DetectorConfig::ProposalCentre::Cloud;
+  if (name == "weights") return DetectorConfig::ProposalCentre::Weights;
+  throw Error("unknown proposal centre '" + name + "' (expected cloud or weights)");
+}
+
+const char* proposal_centre_name(DetectorConfig::ProposalCentre c) {
+  return c == DetectorConfig::ProposalCentre::Cloud ? "cloud" : "weights";
+}
+
 namespace {
 
 void check(bool ok, const std::string& what) {
@@ -170,6 +180,12 @@ void parse_gpd_config(const std::string& text, const std::string& name, const st
         c.camera_positions.emplace_back(v[i], v[i + 1], v[i + 2]);
     } else if (key == "workspace") {
       box(c.workspace);
+    } else if (key == "proposal_centre") {
+      try {
+        c.proposal_centre = proposal_centre_from_name(value);
+      } catch (const Error& e) {
+        throw Error(kw + ": " + e.what());
+      }
     } else if (key == "workspace_grasps") {
       box(c.workspace_grasps);
     } else if (key == "voxelize") {

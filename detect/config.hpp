@@ -81,6 +81,13 @@ struct DetectorConfig {
   std::string classifier_weights;  // native weight file; empty: antipodal classifier
   std::string proposal_weights;    // quarter dome: PSN-196 file; empty: antipodal proposals
   int qd_samples = 500, qd_top_k = 20, qd_subsample = 300;
+  // Where the proposal net's cube is centred. Dome's psn-196 was trained on
+  // views aimed at the object's centre, so the cube sat on the object;
+  // Cloud reproduces that on any scene (the centroid of the preprocessed
+  // cloud, camera frame). Weights uses the point recorded in the weight file
+  // as it is (the cloud must then lie where the training clouds lay).
+  enum class ProposalCentre { Cloud, Weights };
+  ProposalCentre proposal_centre = ProposalCentre::Cloud;
   // Opt-in: the networks' convolutions with bfloat16 operands and fp32 sums
   // (NetworkOptions::bf16; AVX-512 BF16 CPUs only, ignored elsewhere).
   bool bf16 = false;
@@ -88,6 +95,10 @@ struct DetectorConfig {
   // Throws dome::Error naming the parameter for out-of-range values.
   void validate() const;
 };
+
+// "cloud" / "weights"; throws dome::Error naming the accepted values.
+DetectorConfig::ProposalCentre proposal_centre_from_name(const std::string& name);
+const char* proposal_centre_name(DetectorConfig::ProposalCentre c);
 
 // Reads a GPD .cfg file into `config` (keys not in the file keep their
 // values). hand_geometry_filename / image_geometry_filename, when they name a

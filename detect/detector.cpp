@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
+#include <numeric>
 #include <random>
 
 #include "dome/detect/antipodal.hpp"
 #include "dome/detect/free_list.hpp"
 #include "dome/detect/gpd_candidates.hpp"
+#include "dome/detect/grid_index.hpp"
 #include "dome/detect/preprocess.hpp"
 #include "dome/detect/proposal_net.hpp"
 #include "dome/detect/quarter_dome.hpp"
@@ -70,6 +72,50 @@ std::unique_ptr<LoadedNet> load_net(const std::string& path, int threads, bool b
   return n;
 }
 
+// The cloud points (increasing index) that the images of `grasps` can use:
+// those in the union of the encoder's region boxes. The encoder cloud is
+// sorted and de-duplicated per call, so building it from these instead of the
+// whole scene keeps that cost proportional to the candidates; the images are
+// the same (a subset in the same order keeps GPD's tie-breaks). The boxes are
+// marked as ranges of the grid's sorted order (a difference array), so the
+// cost is per grid row, not per point.
+std::vector<int> points_for_images(const ProcessedCloud& cloud, const GraspImageEncoder& encoder,
+                                   const std::vector<Grasp>& grasps) {
+  const GridIndex* grid = cloud.grid();
+  std::vector<int> all;
+  if (!grid) {
+    all.resize(cloud.size());
+    std::iota(all.begin(), all.end(), 0);
+    return all;
+  }
+  std::vector<int32_t> cover(grid->size() + 1, 0);
+  Eigen::Vector3d lo, hi;
+  int last_sample = -2;
+  for (const Grasp& g : grasps) {
+    // 15ch boxes depend on the sample only: consecutive candidates of one
+    // hand set share it.
+    if (encoder.kind() == GraspImageKind::Gpd15 && g.sample_index >= 0 &&
+        g.sample_index == last_sample)
+      continue;
+    last_sample = g.sample_index;
+    encoder.region_box(g.hand, lo, hi);
+    grid->for_each_range(lo.cast<float>(), hi.cast<float>(), [&](uint32_t b, uint32_t e) {
+      ++cover[b];
+      --cover[e];
+    });
+  }
+  std::vector<uint8_t> used(cloud.size(), 0);
+  int32_t run = 0;
+  for (size_t k = 0; k < grid->size(); ++k) {
+    run += cover[k];
+    if (run > 0) used[static_cast<size_t>(grid->original()[k])] = 1;
+  }
+  all.reserve(cloud.size());
+  for (size_t i = 0; i < used.size(); ++i)
+    if (used[i]) all.push_back(static_cast<int>(i));
+  return all;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -87,7 +133,15 @@ struct Detector::Impl {
   void classify(std::vector<Grasp>& grasps, const ProcessedCloud& cloud, Timings& t,
                 ThreadPool& pool, const ProgressFn& progress) const;
   std::string classifier_name() const { return classifier ? classifier->name : "antipodal"; }
-  void propose_with_network(const ProcessedCloud& cloud, const std::vector<int>& samples,
+  // The proposal net's view of the cloud: the points in the camera frame and
+  // the three height maps (built once per cloud).
+  struct ProposalInput {
+    Eigen::Matrix3Xf cam;
+    std::unique_ptr<ThreeViewMaps> maps;
+  };
+  ProposalInput proposal_input(const ProcessedCloud& cloud, Detection& d,
+                               const ProgressFn& progress) const;
+  void propose_with_network(const ProposalInput& in, const std::vector<int>& samples,
                             std::vector<float>& scores, Detection& d, ThreadPool& pool,
                             const ProgressFn& progress) const;
 };
@@ -210,11 +264,12 @@ void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& 
   std::unique_ptr<EncoderCloud> ecloud;
   {
     StageTimer st(t, "encode", progress);
-    const auto cols = static_cast<Eigen::Index>(cloud.size());
+    const std::vector<int> used = points_for_images(cloud, *encoder, grasps);
+    const auto cols = static_cast<Eigen::Index>(used.size());
     Eigen::Matrix3Xf pts(3, cols), nrm(3, cols);
     for (Eigen::Index i = 0; i < cols; ++i) {
-      pts.col(i) = cloud.points[static_cast<size_t>(i)];
-      nrm.col(i) = cloud.normals[static_cast<size_t>(i)];
+      pts.col(i) = cloud.points[static_cast<size_t>(used[static_cast<size_t>(i)])];
+      nrm.col(i) = cloud.normals[static_cast<size_t>(used[static_cast<size_t>(i)])];
     }
     ecloud = std::make_unique<EncoderCloud>(pts, nrm, cloud.cameras);
   }
@@ -248,10 +303,9 @@ void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& 
   }
 }
 
-void Detector::Impl::propose_with_network(const ProcessedCloud& cloud,
-                                          const std::vector<int>& samples,
-                                          std::vector<float>& scores, Detection& d,
-                                          ThreadPool& pool, const ProgressFn& progress) const {
+Detector::Impl::ProposalInput Detector::Impl::proposal_input(const ProcessedCloud& cloud,
+                                                             Detection& d,
+                                                             const ProgressFn& progress) const {
   // The three-view height maps are built in the camera frame (SPEC section
   // 4). Their parameters come from the weight file when it records them (so
   // inference sees what training saw); otherwise the defaults, centred on
@@ -259,11 +313,12 @@ void Detector::Impl::propose_with_network(const ProcessedCloud& cloud,
   const Eigen::Matrix3d Rt = config.camera_rotation.transpose();
   const Eigen::Vector3d eye = config.camera_positions[0];
   const auto cols = static_cast<Eigen::Index>(cloud.size());
-  Eigen::Matrix3Xf cam(3, cols);
+  ProposalInput in;
+  in.cam.resize(3, cols);
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (Eigen::Index i = 0; i < cols; ++i) {
     const Eigen::Vector3d c = Rt * (cloud.points[static_cast<size_t>(i)].cast<double>() - eye);
-    cam.col(i) = c.cast<float>();
+    in.cam.col(i) = c.cast<float>();
     centroid += c;
   }
   centroid /= static_cast<double>(std::max<Eigen::Index>(1, cols));
@@ -271,32 +326,41 @@ void Detector::Impl::propose_with_network(const ProcessedCloud& cloud,
   std::string source = "weights";
   if (proposal->metadata.contains("encoder")) {
     params = ProposalEncoderParams::from_json(proposal->metadata["encoder"]);
+    if (config.proposal_centre == DetectorConfig::ProposalCentre::Cloud) {
+      params.point_of_interest = centroid;
+      source = "weights, centred on the cloud's centroid (proposal_centre = cloud)";
+    }
   } else {
     params.point_of_interest = centroid;
     source = "default, centred on the cloud (the weight file records no encoder parameters)";
   }
-  const Shape in = proposal->psn->input_shape();
-  if (in.size() != 3 || in[0] != 3 || in[1] != params.crop_size || in[2] != params.crop_size)
-    throw Error("proposal weights '" + proposal->path + "': the net takes " + shape_to_string(in) +
-                " but the encoder crops are 3 x " + std::to_string(params.crop_size) + "^2");
+  const Shape shape = proposal->psn->input_shape();
+  if (shape.size() != 3 || shape[0] != 3 || shape[1] != params.crop_size ||
+      shape[2] != params.crop_size)
+    throw Error("proposal weights '" + proposal->path + "': the net takes " +
+                shape_to_string(shape) + " but the encoder crops are 3 x " +
+                std::to_string(params.crop_size) + "^2");
   d.metadata["proposal_encoder"] = params.to_json();
   d.metadata["proposal_encoder_source"] = source;
-  std::unique_ptr<ThreeViewMaps> maps;
-  {
-    StageTimer st(d.timings, "maps", progress);
-    maps = std::make_unique<ThreeViewMaps>(params, cam);
-  }
+  StageTimer st(d.timings, "maps", progress);
+  in.maps = std::make_unique<ThreeViewMaps>(params, in.cam);
+  d.metadata["points_outside_proposal_cube"] = in.maps->points_outside();
+  return in;
+}
+
+void Detector::Impl::propose_with_network(const ProposalInput& in, const std::vector<int>& samples,
+                                          std::vector<float>& scores, Detection& d,
+                                          ThreadPool& pool, const ProgressFn& progress) const {
   // All samples in one call: the net batches them and runs on every thread.
   std::vector<Eigen::Vector3d> pts;
   pts.reserve(samples.size());
-  for (int s : samples) pts.push_back(cam.col(s).cast<double>());
+  for (int s : samples) pts.push_back(in.cam.col(s).cast<double>());
   std::vector<float> out;
-  const CropStats cs = proposal->psn->score(*maps, pts, out, pool, d.timings, progress);
+  const CropStats cs = proposal->psn->score(*in.maps, pts, out, pool, d.timings, progress);
   const size_t no = static_cast<size_t>(proposal->psn->outputs());
   for (size_t i = 0; i < samples.size(); ++i)
     for (size_t o = 0; o < no; ++o) scores[i * no + o] = cs.flags[i] ? -1.f : out[i * no + o];
-  const size_t outside = cs.outside;
-  d.metadata["samples_outside_proposal_cube"] = outside;
+  d.metadata["samples_outside_proposal_cube"] = cs.outside;
 }
 
 Detection Detector::Impl::run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
@@ -337,16 +401,36 @@ Detection Detector::Impl::run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
 Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
                                  const ProgressFn& progress) const {
   Detection d;
+  ProposalInput pin;
+  if (proposal) pin = proposal_input(cloud, d, progress);
   std::vector<int> samples;
   {
     StageTimer t(d.timings, "sample", progress);
-    samples = draw_samples(cloud.size(), config.qd_samples, config.seed);
+    if (!proposal) {
+      samples = draw_samples(cloud.size(), config.qd_samples, config.seed);
+    } else {
+      // The proposal net can only score points inside its cube (a point
+      // outside has no crop), so the samples are drawn among those.
+      std::vector<int> inside;
+      inside.reserve(cloud.size());
+      for (Eigen::Index i = 0; i < pin.cam.cols(); ++i)
+        if (pin.maps->contains(pin.cam.col(i).cast<double>()))
+          inside.push_back(static_cast<int>(i));
+      d.metadata["points_inside_proposal_cube"] = inside.size();
+      if (inside.empty())
+        throw Error(
+            "quarter dome: no point of the cloud lies inside the proposal net's cube (" +
+            d.metadata["proposal_encoder"].dump() +
+            ", camera frame): move the camera or the point of interest, or crop the workspace");
+      for (int k : draw_samples(inside.size(), config.qd_samples, config.seed))
+        samples.push_back(inside[static_cast<size_t>(k)]);
+    }
   }
   const std::vector<Eigen::Matrix3d> orientations = dome_orientations(config.camera_rotation);
   const int n_or = static_cast<int>(orientations.size());
   std::vector<float> scores(samples.size() * orientations.size(), 0.f);
   if (proposal) {
-    propose_with_network(cloud, samples, scores, d, pool, progress);
+    propose_with_network(pin, samples, scores, d, pool, progress);
   } else {
     StageTimer t(d.timings, "proposal", progress);
     pool.parallel_for(static_cast<int>(samples.size()), [&](int i, int) {
@@ -386,9 +470,19 @@ Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
           pushed_grasp_local(cloud, s, orientations[static_cast<size_t>(o)], config, scratch, g);
       g.orientation_index = o;
     });
-    for (size_t k = 0; k < kept.size(); ++k)
-      if (ok[k] && aperture_ok(slots[k], config) && workspace_ok(slots[k], config))
-        cands.push_back(std::move(slots[k]));
+    size_t pushed = 0, aperture = 0;
+    for (size_t k = 0; k < kept.size(); ++k) {
+      if (!ok[k]) continue;
+      ++pushed;
+      if (!aperture_ok(slots[k], config)) continue;
+      ++aperture;
+      if (workspace_ok(slots[k], config)) cands.push_back(std::move(slots[k]));
+    }
+    // Where the kept proposals go: a hand that cannot be placed (it touches
+    // the cloud before its closing region holds a point), an aperture outside
+    // the limits, a grasp outside the workspace.
+    d.metadata["proposals_placed"] = pushed;
+    d.metadata["proposals_aperture_ok"] = aperture;
   }
   const size_t classified = cands.size();
   classify(cands, cloud, d.timings, pool, progress);

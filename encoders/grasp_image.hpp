@@ -69,6 +69,11 @@ class GraspImageEncoder {
   const HandGeometry& hand_geometry() const { return hand_; }
   // GPD's neighbourhood radius and shadow length.
   double neighbourhood_radius() const;
+  // A world-frame axis-aligned box holding every cloud point that frame f's
+  // image can depend on (the cuboid and closing region; for 15ch the whole
+  // neighbourhood, which casts the occlusion). An encoder cloud made of a
+  // superset of these points gives the same image (grasp_image_region.cpp).
+  void region_box(const HandFrame& f, Eigen::Vector3d& lo, Eigen::Vector3d& hi) const;
 
   // Encodes frames[i] into batch.item(i). batch must have shape
   // {frames.size(), channels(), size, size}. If images is not null it receives

@@ -138,6 +138,13 @@ bool ThreeViewMaps::pixel(const Eigen::Vector3d& p, int view, int& row, int& col
   return true;
 }
 
+bool ThreeViewMaps::contains(const Eigen::Vector3d& p) const {
+  int row, col;
+  for (int v = 0; v < 3; ++v)
+    if (!pixel(p, v, row, col)) return false;
+  return true;
+}
+
 void ThreeViewMaps::build(const float* x, const float* y, const float* z, size_t n, size_t stride) {
   size_ = params_.map_size();
   const int pad = params_.crop_size / 2;

@@ -57,6 +57,9 @@ class ThreeViewMaps {
 
   const ProposalEncoderParams& params() const { return params_; }
   size_t points_outside() const { return outside_; }
+  // True when p (camera frame) has a pixel in all three views, i.e. lies
+  // inside the cube; only such points get a crop.
+  bool contains(const Eigen::Vector3d& p) const;
   // The unpadded map of view v, map_size() x map_size(), row-major.
   std::vector<float> map(int view) const;
 

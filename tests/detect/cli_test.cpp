@@ -115,6 +115,14 @@ TEST(Cli, ShippedNetworksAreChosenByName) {
   EXPECT_NE(d.metadata["classifier"].get<std::string>().find("lenet-4-relu.dwt"),
             std::string::npos);
   EXPECT_EQ(d.metadata["proposal_trained"], true);
+  // krylon.pcd sits around the origin, the camera too (GPD's default): the
+  // proposal cube follows the cloud, so the shipped nets find grasps there.
+  EXPECT_FALSE(d.grasps.empty());
+  EXPECT_EQ(d.metadata["samples_outside_proposal_cube"].get<size_t>(), 0u);
+  // Centred where the weight file says (0.5 m in front of the camera) the
+  // cube holds no krylon point: a clear error, not an empty answer.
+  EXPECT_EQ(run("detect " + cloud + " --pipeline qd --proposal-centre weights"), 1);
+  EXPECT_EQ(run("detect " + cloud + " --pipeline qd --proposal-centre nowhere"), 1);
   // Weights trained for GPD's hand are refused for another gripper.
   EXPECT_EQ(run("detect " + cloud + " --gripper robotiq-2f85"), 1);
   EXPECT_EQ(run("detect " + cloud + " --classifier lenet-7"), 1);   // unknown

@@ -7,6 +7,7 @@
 #include "dome/detect/antipodal.hpp"
 #include "dome/detect/grasp_io.hpp"
 #include "dome/detect/preprocess.hpp"
+#include "dome/encoders/proposal_maps.hpp"
 #include "dome/engine/error.hpp"
 #include "dome/models/models.hpp"
 #include "dome/sim/depth_camera.hpp"
@@ -278,4 +279,38 @@ TEST(Detector, UntrainedNetworksPlugInAndAreMarked) {
 }
 
 }  // namespace
+// The quarter dome draws its samples among the points its proposal cube
+// holds: a weight file whose recorded cube lies elsewhere gives a clear error
+// with proposal_centre = weights, and the cube follows the cloud by default.
+TEST(Detector, QuarterDomeSamplesLieInsideTheProposalCube) {
+  const std::string dir = test::data_dir();
+  WeightFile psn = random_weights(models::psn196(false), 1);
+  ProposalEncoderParams far;
+  far.cube_extent = 0.2;
+  far.point_of_interest = Eigen::Vector3d(5, 5, 5);  // camera frame: nowhere near
+  record_proposal_encoder(psn.metadata, far);
+  psn.write(dir + "/psn_far.dome");
+  random_weights(models::lenet(4, false), 1).write(dir + "/l4_cube.dome");
+  Scene s = tabletop(5);
+  s.cfg.pipeline = Pipeline::QuarterDome;
+  s.cfg.proposal_weights = dir + "/psn_far.dome";
+  s.cfg.classifier_weights = dir + "/l4_cube.dome";
+  s.cfg.qd_samples = 80;
+  const Detection d = Detector(s.cfg).detect(s.input);
+  // A 0.2 m cube on the centroid holds part of the scene only; every sample is in it.
+  const size_t inside = d.metadata["points_inside_proposal_cube"].get<size_t>();
+  const size_t outside = d.metadata["points_outside_proposal_cube"].get<size_t>();
+  EXPECT_GT(inside, 0u);
+  EXPECT_GT(outside, 0u);
+  EXPECT_EQ(d.metadata["samples"].get<size_t>(), 80u);
+  EXPECT_EQ(d.metadata["samples_outside_proposal_cube"].get<size_t>(), 0u);
+  s.cfg.proposal_centre = DetectorConfig::ProposalCentre::Weights;
+  try {
+    Detector(s.cfg).detect(s.input);
+    ADD_FAILURE() << "expected an error: no point inside the recorded cube";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("proposal net's cube"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace dome::detect

@@ -26,6 +26,8 @@ const char* kUsage =
     "  --camera \"X Y Z\"        camera position (default: the config's, else the origin)\n"
     "  --top N                 grasps to keep (num_selected, default 100)\n"
     "  --bf16                  opt-in: network convolutions in bfloat16 (AVX-512 BF16 CPUs)\n"
+    "  --proposal-centre cloud|weights  qd: centre the proposal cube on the cloud's centroid\n"
+    "                          (default) or on the point the weight file records\n"
     "  --json OUT  --csv OUT  --png OUT   outputs\n"
     "  Exit codes: 0 ok, 1 bad input, 2 internal error.\n";
 
@@ -63,6 +65,7 @@ int run(const Args& args) {
   const std::string camera = p.option("--camera");
   const std::string top = p.option("--top");
   const bool bf16 = p.has("--bf16");
+  const std::string centre = p.option("--proposal-centre");
   const std::string json_out = p.option("--json"), csv_out = p.option("--csv"),
                     png_out = p.option("--png");
   const auto pos = p.positional();
@@ -83,6 +86,7 @@ int run(const Args& args) {
   if (!seed.empty()) cfg.seed = static_cast<uint64_t>(parse_int(seed, "--seed"));
   if (!top.empty()) cfg.num_selected = parse_int(top, "--top");
   if (!camera.empty()) cfg.camera_positions = {parse_vec3(camera, "--camera")};
+  if (!centre.empty()) cfg.proposal_centre = detect::proposal_centre_from_name(centre);
 
   const detect::InputCloud input = detect::load_cloud(pos[0]);
   const detect::Detector detector(cfg);
