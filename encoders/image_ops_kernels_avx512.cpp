@@ -1,5 +1,7 @@
 // The AVX-512 build of image_ops::dilate_scale (image_ops_kernels.inc).
 // Fused multiply-add contraction is off: every path gives the same bits.
+#include <immintrin.h>
+
 #include <cstdint>
 
 #include "dome/encoders/image_ops.hpp"

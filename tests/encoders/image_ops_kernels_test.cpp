@@ -2,10 +2,12 @@
 // definition (OpenCV's dilate with a 3x3 rectangle, normalize NORM_MINMAX to
 // 0..1 in float, convertTo 8 bits x 255), on random planes of odd sizes with
 // random boxes, one or several planes scaled jointly, with and without the
-// known maximum.
+// known maximum, into 64-byte aligned outputs (the kernels' streaming-store
+// path when size * size is a multiple of 16) and into misaligned ones.
 #include <gtest/gtest.h>
 
 #include <cfloat>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <vector>
@@ -55,8 +57,10 @@ TEST(ImageOpsKernels, DilateScaleMatchesDefinitionOnEveryIsa) {
   for (Isa isa : {Isa::Avx2, Isa::Avx512})
     if (cpu_supports(isa)) isas.push_back(isa);
   int compared = 0;
-  for (int trial = 0; trial < 60; ++trial) {
-    const int size = 5 + static_cast<int>(rng() % 60);  // odd and even, 5..64
+  for (int trial = 0; trial < 90; ++trial) {
+    // Odd and even sizes 5..64; every third trial a multiple of 4 (streamable).
+    const int size =
+        trial % 3 == 2 ? 4 * (2 + static_cast<int>(rng() % 15)) : 5 + static_cast<int>(rng() % 60);
     const int count = 1 + static_cast<int>(rng() % 3);
     const int p = size + 2;
     // A box of non-zero pixels (sometimes the whole image, sometimes one pixel).
@@ -82,17 +86,26 @@ TEST(ImageOpsKernels, DilateScaleMatchesDefinitionOnEveryIsa) {
     std::vector<const float*> in;
     for (const auto& pl : planes) in.push_back(pl.data());
     for (Isa isa : isas)
-      for (float known : {-1.f, top}) {
-        std::vector<std::vector<float>> got(count, std::vector<float>(size * size, -7.f));
-        std::vector<float*> out;
-        for (auto& g : got) out.push_back(g.data());
-        image_ops::image_kernels(isa).dilate_scale(in.data(), count, size, box, out.data(), known);
-        for (int k = 0; k < count; ++k) {
-          ASSERT_EQ(got[k], want[k]) << isa_name(isa) << " trial " << trial << " size " << size
-                                     << " plane " << k << " known max " << known;
-          ++compared;
+      for (float known : {-1.f, top})
+        for (int misalign : {0, 1}) {
+          // One buffer: planes at 64-byte aligned offsets (plus one float
+          // when misaligned), pre-filled with garbage.
+          const size_t stride = (static_cast<size_t>(size) * size + 15) / 16 * 16 + 16;
+          std::vector<float> buf(count * stride + 32, -7.f);
+          float* base = buf.data();
+          while (reinterpret_cast<uintptr_t>(base) % 64) ++base;
+          std::vector<float*> out;
+          for (int k = 0; k < count; ++k) out.push_back(base + k * stride + misalign);
+          image_ops::image_kernels(isa).dilate_scale(in.data(), count, size, box, out.data(),
+                                                     known);
+          for (int k = 0; k < count; ++k) {
+            const std::vector<float> got(out[k], out[k] + size * size);
+            ASSERT_EQ(got, want[k])
+                << isa_name(isa) << " trial " << trial << " size " << size << " plane " << k
+                << " known max " << known << " misaligned " << misalign;
+            ++compared;
+          }
         }
-      }
   }
   EXPECT_GT(compared, 100);
 }
