@@ -133,6 +133,11 @@ struct Detector::Impl {
   void classify(std::vector<Grasp>& grasps, const ProcessedCloud& cloud, Timings& t,
                 ThreadPool& pool, const ProgressFn& progress) const;
   std::string classifier_name() const { return classifier ? classifier->name : "antipodal"; }
+  // The quarter dome with a proposal net and a classifier: normals are read
+  // only by the classifier's images and the grasps' contact counts.
+  bool normals_on_demand() const {
+    return config.pipeline == Pipeline::QuarterDome && proposal && classifier;
+  }
   // The proposal net's view of the cloud: the points in the camera frame and
   // the three height maps (built once per cloud).
   struct ProposalInput {
@@ -193,7 +198,10 @@ std::string Detector::proposal_name() const {
 Detection Detector::detect(const InputCloud& input, const ProgressFn& progress) const {
   const auto start = std::chrono::steady_clock::now();
   Timings pre;
-  ProcessedCloud cloud = preprocess(input, impl_->config, pre, progress);
+  // The quarter dome with both networks reads normals only near its grasps:
+  // they are computed there (run_qd), not for the whole cloud.
+  ProcessedCloud cloud =
+      preprocess(input, impl_->config, pre, progress, impl_->normals_on_demand());
   Detection d = detect(cloud, progress);
   // Preprocessing stages first, in the order they ran.
   Timings all = pre;
@@ -215,6 +223,24 @@ Detection Detector::detect(const ProcessedCloud& cloud, const ProgressFn& progre
     throw Error("detect: the processed cloud has no search index (call build_index)");
   const DetectorConfig& c = impl_->config;
   ThreadPool pool(c.num_threads);
+  if (!cloud.normals.empty() && cloud.normals.size() != cloud.size())
+    throw Error("detect: the processed cloud has " + std::to_string(cloud.normals.size()) +
+                " normals for " + std::to_string(cloud.size()) + " points");
+  if (cloud.normals.empty() && !impl_->normals_on_demand()) {
+    // A cloud preprocessed with deferred normals, run by a pipeline that
+    // needs them all.
+    ProcessedCloud full = cloud;
+    Timings t;
+    {
+      StageTimer st(t, "normals", progress);
+      complete_normals(full, std::vector<uint8_t>(full.size(), 1), c, pool);
+    }
+    Detection d = detect(full, progress);
+    for (const auto& [name, s] : d.timings.stages) t.add(name, s);
+    t.total = seconds_since(start);
+    d.timings = t;
+    return d;
+  }
   Detection d = c.pipeline == Pipeline::Gpd ? impl_->run_gpd(cloud, pool, progress)
                                             : impl_->run_qd(cloud, pool, progress);
   d.timings.total = seconds_since(start);
@@ -456,20 +482,46 @@ Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
     }
   }
   std::vector<Grasp> cands;
+  // Normals on demand: the push places the hands first (it needs points
+  // only), then the normals are computed for the points near the placed
+  // hands, then the contact counts (the same values as with all normals).
+  const bool deferred = cloud.normals.empty();
+  ProcessedCloud with_normals;
   {
-    StageTimer t(d.timings, "push", progress);
     std::vector<Grasp> slots(kept.size());
     std::vector<char> ok(kept.size(), 0);
-    pool.parallel_for(static_cast<int>(kept.size()), [&](int k, int) {
-      thread_local QdScratch scratch;
-      const auto [si, o] = kept[static_cast<size_t>(k)];
-      const int s = samples[static_cast<size_t>(si)];
-      gather_for_push(cloud, s, config.hand, scratch);
-      Grasp& g = slots[static_cast<size_t>(k)];
-      ok[static_cast<size_t>(k)] =
-          pushed_grasp_local(cloud, s, orientations[static_cast<size_t>(o)], config, scratch, g);
-      g.orientation_index = o;
-    });
+    auto push = [&](bool contacts, const ProcessedCloud& pc) {
+      pool.parallel_for(static_cast<int>(kept.size()), [&](int k, int) {
+        if (contacts && deferred && !ok[static_cast<size_t>(k)]) return;
+        thread_local QdScratch scratch;
+        const auto [si, o] = kept[static_cast<size_t>(k)];
+        const int s = samples[static_cast<size_t>(si)];
+        gather_for_push(pc, s, config.hand, scratch);
+        Grasp& g = slots[static_cast<size_t>(k)];
+        ok[static_cast<size_t>(k)] = pushed_grasp_local(pc, s, orientations[static_cast<size_t>(o)],
+                                                        config, scratch, g, contacts);
+        g.orientation_index = o;
+      });
+    };
+    {
+      StageTimer t(d.timings, "push", progress);
+      push(!deferred, cloud);
+    }
+    if (deferred) {
+      std::vector<Grasp> placed;
+      for (size_t k = 0; k < kept.size(); ++k)
+        if (ok[k]) placed.push_back(slots[k]);
+      std::vector<uint8_t> wanted(cloud.size(), 0);
+      for (int i : points_for_images(cloud, *encoder, placed)) wanted[static_cast<size_t>(i)] = 1;
+      with_normals = cloud;
+      {
+        StageTimer tn(d.timings, "normals", progress);
+        complete_normals(with_normals, wanted, config, pool);
+      }
+      d.metadata["normals_computed"] = std::count(wanted.begin(), wanted.end(), uint8_t{1});
+      StageTimer t(d.timings, "contacts", progress);
+      push(true, with_normals);
+    }
     size_t pushed = 0, aperture = 0;
     for (size_t k = 0; k < kept.size(); ++k) {
       if (!ok[k]) continue;
@@ -485,7 +537,7 @@ Detection Detector::Impl::run_qd(const ProcessedCloud& cloud, ThreadPool& pool,
     d.metadata["proposals_aperture_ok"] = aperture;
   }
   const size_t classified = cands.size();
-  classify(cands, cloud, d.timings, pool, progress);
+  classify(cands, deferred ? with_normals : cloud, d.timings, pool, progress);
   {
     StageTimer t(d.timings, "select", progress);
     d.grasps = select_grasps(std::move(cands), config);

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "dome/detect/grid_index.hpp"
 #include "dome/detect/plane_fit.hpp"
+#include "dome/engine/error.hpp"
 
 namespace dome::detect {
 
@@ -48,7 +50,11 @@ inline double hsum(__m128 v) {
 }  // namespace
 
 std::vector<Eigen::Vector3f> estimate_normals(const std::vector<Eigen::Vector3f>& points,
-                                              double radius, ThreadPool& pool, double subsample) {
+                                              double radius, ThreadPool& pool, double subsample,
+                                              const std::vector<uint8_t>* wanted) {
+  if (wanted && wanted->size() != points.size())
+    throw Error("estimate_normals: the mask has " + std::to_string(wanted->size()) + " flags for " +
+                std::to_string(points.size()) + " points");
   const size_t n = points.size();
   std::vector<Eigen::Vector3f> normals(
       n, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
@@ -82,6 +88,7 @@ std::vector<Eigen::Vector3f> estimate_normals(const std::vector<Eigen::Vector3f>
     const __m128 vr2 = _mm_set1_ps(r2);
     const __m128i lane = _mm_set_epi32(3, 2, 1, 0);
     for (size_t i = begin; i < end; ++i) {
+      if (wanted && !(*wanted)[i]) continue;
       const Eigen::Vector3f q = points[i];
       const __m128 qx = _mm_set1_ps(q.x()), qy = _mm_set1_ps(q.y()), qz = _mm_set1_ps(q.z());
       // Weighted moments relative to the query point (small numbers), per

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "dome/engine/thread_pool.hpp"
@@ -20,8 +21,11 @@ namespace dome::detect {
 
 // Unit normals, or NaN where fewer than 3 neighbours exist. Identical for
 // every thread count.
+// wanted (optional, one flag per point): only the flagged points get a
+// normal (the others stay NaN), each the same as without the mask; the
+// neighbours still come from the whole cloud.
 std::vector<Eigen::Vector3f> estimate_normals(const std::vector<Eigen::Vector3f>& points,
-                                              double radius, ThreadPool& pool,
-                                              double subsample = 0);
+                                              double radius, ThreadPool& pool, double subsample = 0,
+                                              const std::vector<uint8_t>* wanted = nullptr);
 
 }  // namespace dome::detect

@@ -4,6 +4,7 @@
 #include <pcl/filters/voxel_grid.h>
 
 #include <cmath>
+#include <limits>
 
 #include "dome/detect/normals.hpp"
 #include "dome/engine/error.hpp"
@@ -25,8 +26,34 @@ const Eigen::Vector3d& nearest_camera(const std::vector<Eigen::Vector3d>& cams,
 
 }  // namespace
 
+namespace {
+
+// GPD's orientation: toward the nearest camera. A point with too few
+// neighbours for a plane fit gets the viewing direction as its normal rather
+// than being dropped.
+Eigen::Vector3f oriented_normal(Eigen::Vector3f n, const Eigen::Vector3f& pt,
+                                const std::vector<Eigen::Vector3d>& cameras) {
+  const Eigen::Vector3f to_cam = nearest_camera(cameras, pt.cast<double>()).cast<float>() - pt;
+  if (!n.allFinite() || n.norm() < 1e-6f) n = to_cam.norm() > 0 ? to_cam : Eigen::Vector3f::UnitZ();
+  n.normalize();
+  if (n.dot(to_cam) < 0) n = -n;
+  return n;
+}
+
+}  // namespace
+
+void complete_normals(ProcessedCloud& cloud, const std::vector<uint8_t>& wanted,
+                      const DetectorConfig& config, ThreadPool& pool) {
+  const std::vector<Eigen::Vector3f> est = estimate_normals(
+      cloud.points, config.normals_radius, pool, config.normals_subsample, &wanted);
+  cloud.normals.assign(cloud.size(),
+                       Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  for (size_t i = 0; i < cloud.size(); ++i)
+    if (wanted[i]) cloud.normals[i] = oriented_normal(est[i], cloud.points[i], cloud.cameras);
+}
+
 ProcessedCloud preprocess(const InputCloud& input, const DetectorConfig& config, Timings& timings,
-                          const ProgressFn& progress) {
+                          const ProgressFn& progress, bool defer_normals) {
   config.validate();
   const bool keep_normals = config.use_cloud_normals && input.has_normals;
   Cloud::Ptr cloud(new Cloud);
@@ -78,32 +105,20 @@ ProcessedCloud preprocess(const InputCloud& input, const DetectorConfig& config,
   ProcessedCloud out;
   out.cameras = config.camera_positions;
   out.points.reserve(cloud->size());
-  out.normals.reserve(cloud->size());
-  {
+  for (const auto& p : cloud->points) out.points.emplace_back(p.x, p.y, p.z);
+  if (!(defer_normals && !keep_normals)) {
     StageTimer t(timings, "normals", progress);
     std::vector<Eigen::Vector3f> est;
     if (!keep_normals) {
-      std::vector<Eigen::Vector3f> pts;
-      pts.reserve(cloud->size());
-      for (const auto& p : cloud->points) pts.emplace_back(p.x, p.y, p.z);
       ThreadPool pool(config.num_threads);
-      est = estimate_normals(pts, config.normals_radius, pool, config.normals_subsample);
+      est = estimate_normals(out.points, config.normals_radius, pool, config.normals_subsample);
     }
+    out.normals.reserve(cloud->size());
     for (size_t i = 0; i < cloud->size(); ++i) {
       const auto& p = cloud->points[i];
-      const Eigen::Vector3f pt(p.x, p.y, p.z);
-      Eigen::Vector3f n =
-          keep_normals ? Eigen::Vector3f(p.normal_x, p.normal_y, p.normal_z) : est[i];
-      const Eigen::Vector3f to_cam =
-          (nearest_camera(out.cameras, pt.cast<double>()).cast<float>() - pt);
-      // A point with too few neighbours for a plane fit gets the viewing
-      // direction as its normal rather than being dropped.
-      if (!n.allFinite() || n.norm() < 1e-6f)
-        n = to_cam.norm() > 0 ? to_cam : Eigen::Vector3f::UnitZ();
-      n.normalize();
-      if (n.dot(to_cam) < 0) n = -n;
-      out.points.push_back(pt);
-      out.normals.push_back(n);
+      out.normals.push_back(oriented_normal(
+          keep_normals ? Eigen::Vector3f(p.normal_x, p.normal_y, p.normal_z) : est[i],
+          out.points[i], out.cameras));
     }
   }
   {

@@ -65,7 +65,7 @@ void gather_for_push(const ProcessedCloud& cloud, int sample_index, const HandGe
 }
 
 bool pushed_grasp_local(const ProcessedCloud& cloud, int sample_index, const Eigen::Matrix3d& R,
-                        const DetectorConfig& cfg, QdScratch& s, Grasp& g) {
+                        const DetectorConfig& cfg, QdScratch& s, Grasp& g, bool contacts) {
   const HandGeometry& h = cfg.hand;
   const Eigen::Vector3f sample = cloud.points[static_cast<size_t>(sample_index)];
   const Eigen::Matrix3f Rf = R.cast<float>();
@@ -99,6 +99,7 @@ bool pushed_grasp_local(const ProcessedCloud& cloud, int sample_index, const Eig
   g.width = static_cast<double>(hi - lo);
   g.sample_index = sample_index;
   g.pipeline = "qd";
+  if (!contacts) return true;
   const Eigen::Vector3f b = Rf.col(1);
   const AntipodalResult a =
       antipodal_contacts(s.y.data(), s.inside, lo, hi, AntipodalParams::from(cfg), [&](int k) {

@@ -41,8 +41,10 @@ struct QdScratch {
 // Gathers the neighbourhood of `sample_index` (within hand_reach) into s.local.
 void gather_for_push(const ProcessedCloud& cloud, int sample_index, const HandGeometry& hand,
                      QdScratch& s);
+// contacts = false skips the antipodal contact counts (left/right_viable
+// stay 0), which are the only part that reads the normals.
 bool pushed_grasp_local(const ProcessedCloud& cloud, int sample_index, const Eigen::Matrix3d& R,
-                        const DetectorConfig& cfg, QdScratch& s, Grasp& out);
+                        const DetectorConfig& cfg, QdScratch& s, Grasp& out, bool contacts = true);
 
 // Labels (or, with no trained proposal net, scores) every orientation at a
 // sample: score = the antipodal score of the pushed grasp (0..1), -1 where

@@ -313,4 +313,40 @@ TEST(Detector, QuarterDomeSamplesLieInsideTheProposalCube) {
   }
 }
 
+// The quarter dome with both networks computes normals only near its placed
+// hands: the same grasps (scores, poses, contact counts) as with every normal.
+TEST(Detector, NormalsOnDemandGiveTheSameGrasps) {
+  const std::string dir = test::data_dir();
+  random_weights(models::lenet(4, false), 3).write(dir + "/l4_nod.dome");
+  random_weights(models::psn196(false), 3).write(dir + "/psn_nod.dome");
+  Scene s = tabletop(21);
+  s.cfg.pipeline = Pipeline::QuarterDome;
+  s.cfg.classifier_weights = dir + "/l4_nod.dome";
+  s.cfg.proposal_weights = dir + "/psn_nod.dome";
+  s.cfg.qd_samples = 120;
+  const Detector det(s.cfg);
+  const Detection lazy = det.detect(s.input);
+  ASSERT_TRUE(lazy.metadata.contains("normals_computed"));
+  Timings t;
+  const ProcessedCloud full = preprocess(s.input, s.cfg, t);
+  EXPECT_LT(lazy.metadata["normals_computed"].get<size_t>(), full.size());
+  const Detection eager = det.detect(full);
+  EXPECT_FALSE(eager.metadata.contains("normals_computed"));
+  ASSERT_FALSE(lazy.grasps.empty());
+  expect_same(lazy, eager);
+  for (size_t i = 0; i < lazy.grasps.size(); ++i) {
+    EXPECT_EQ(lazy.grasps[i].left_viable, eager.grasps[i].left_viable) << i;
+    EXPECT_EQ(lazy.grasps[i].right_viable, eager.grasps[i].right_viable) << i;
+  }
+  // A cloud preprocessed without normals still works with the gpd pipeline
+  // (which needs them all) and gives what the full cloud gives.
+  const ProcessedCloud deferred = preprocess(s.input, s.cfg, t, {}, true);
+  EXPECT_TRUE(deferred.normals.empty());
+  s.cfg.pipeline = Pipeline::Gpd;
+  s.cfg.classifier_weights.clear();
+  s.cfg.proposal_weights.clear();
+  const Detector gpd(s.cfg);
+  expect_same(gpd.detect(deferred), gpd.detect(full));
+}
+
 }  // namespace dome::detect

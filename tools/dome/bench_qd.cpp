@@ -5,7 +5,8 @@
 //
 //   dome bench --json --suite qd --threads 2
 //
-// Suite "qd": untrained PSN-196 proposal net + LeNet-4, the published 500 /
+// Suite "qd": the shipped PSN-196 proposal net + LeNet-4 (untrained ones
+// when the shipped files are not found), the published 500 /
 // 20 / 300 (pipeline "qd"; "qd-bf16" the same with DetectorConfig::bf16); suite "qd-antipodal": no
 // weights, every orientation scored by the antipodal test of the pushed hand (--suite
 // qd-antipodal).
@@ -15,10 +16,12 @@
 #include "bench_suite.hpp"
 #include "bench_tabletop.hpp"
 #include "dome/detect/detector.hpp"
+#include "dome/engine/error.hpp"
 #include "dome/engine/kernels/bf16.hpp"
 #include "dome/models/models.hpp"
 #include "dome/sim/depth_camera.hpp"
 #include "dome/sim/scene.hpp"
+#include "dome/weights/shipped.hpp"
 #include "dome/weights/weight_file.hpp"
 
 namespace dome::cli {
@@ -30,12 +33,15 @@ double median_of(std::vector<double> v) {
 }
 
 void time_pipeline(const detect::DetectorConfig& cfg, const detect::InputCloud& in,
-                   const std::string& name, int threads, int repeats, const BenchEmit& emit) {
+                   const std::string& name, const std::string& weights, int threads, int repeats,
+                   const BenchEmit& emit) {
   const detect::Detector det(cfg);
   det.detect(in);  // warm-up
   std::map<std::string, std::vector<double>> runs;
+  detect::Detection last;
   for (int r = 0; r < repeats; ++r) {
     const detect::Detection d = det.detect(in);
+    last = d;
     for (const auto& [stage, s] : d.timings.stages) runs[stage].push_back(s);
     runs["total"].push_back(d.timings.total);
   }
@@ -45,28 +51,42 @@ void time_pipeline(const detect::DetectorConfig& cfg, const detect::InputCloud& 
           {"stage", stage},
           {"threads", threads},
           {"runs", v.size()},
-          {"ms", median_of(v) * 1e3}});
+          {"ms", median_of(v) * 1e3},
+          {"weights", weights},
+          {"samples", last.metadata.value("samples", 0)},
+          {"classified", last.metadata.value("candidates_after_filter", 0)}});
 }
 
 void run(const BenchOptions& options, const BenchEmit& emit, bool antipodal) {
   const int repeats = options.quick ? 2 : std::max(3, 2 * options.repeats + 1);
-  const std::string l4 = "/tmp/dome-bench-qd-lenet4.dome", psn = "/tmp/dome-bench-qd-psn196.dome";
-  random_weights(models::lenet(4, false), 1).write(l4);
-  random_weights(models::psn196(false), 1).write(psn);
+  // Dome's shipped, trained psn-196 + lenet-4 when found (trained proposals
+  // decide how many grasps reach the classifier), else untrained ones.
+  std::string l4, psn, weights = "shipped";
+  try {
+    l4 = shipped_weights_file("lenet-4-relu");
+    psn = shipped_weights_file("psn-196-relu");
+  } catch (const Error&) {
+    l4 = "/tmp/dome-bench-qd-lenet4.dome";
+    psn = "/tmp/dome-bench-qd-psn196.dome";
+    random_weights(models::lenet(4, false), 1).write(l4);
+    random_weights(models::psn196(false), 1).write(psn);
+    weights = "untrained";
+  }
   for (int threads : options.threads) {
     detect::DetectorConfig cfg;
     const detect::InputCloud in = tabletop_cloud(cfg);
     cfg.num_threads = threads;
     cfg.pipeline = detect::Pipeline::QuarterDome;
     if (antipodal) {
-      time_pipeline(cfg, in, "qd-antipodal", threads, options.quick ? 1 : 3, emit);
+      time_pipeline(cfg, in, "qd-antipodal", "none", threads, options.quick ? 1 : 3, emit);
     } else {
       cfg.classifier_weights = l4;
       cfg.proposal_weights = psn;
-      time_pipeline(cfg, in, "qd", threads, repeats, emit);
+      time_pipeline(cfg, in, "qd", weights, threads, repeats, emit);
       // The opt-in bf16 convolutions, where the CPU has them.
       cfg.bf16 = true;
-      if (simd::bf16_supported()) time_pipeline(cfg, in, "qd-bf16", threads, repeats, emit);
+      if (simd::bf16_supported())
+        time_pipeline(cfg, in, "qd-bf16", weights, threads, repeats, emit);
     }
   }
 }
