@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "dome/detect/config.hpp"
 #include "dome/train/grippers.hpp"
 #include "dome/train/pipeline_eval.hpp"
 
@@ -23,6 +24,7 @@ const char* kUsage =
     "  --top N         grasps kept per scene (default 20)\n"
     "  --gripper NAME  --holdout-family NAME  --seed N  --table   as for `dome dataset`\n"
     "  --threads N     detector threads (default 1)\n"
+    "  --proposal-centre cloud|weights   where the qd proposal cube sits (default cloud)\n"
     "  --json OUT      write the results here (else stdout)\n";
 
 int run(const Args& args) {
@@ -42,6 +44,8 @@ int run(const Args& args) {
   c.generator.holdout_family = p.option("--holdout-family", "mug");
   c.generator.seed = static_cast<uint64_t>(to_int(p.option("--seed", "1"), "--seed"));
   c.generator.view.table = p.has("--table");
+  c.generator.detector.proposal_centre =
+      detect::proposal_centre_from_name(p.option("--proposal-centre", "cloud"));
   const std::string json = p.option("--json");
   p.finish();
   const nlohmann::json r = train::evaluate_pipelines(
