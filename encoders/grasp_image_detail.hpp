@@ -98,10 +98,10 @@ struct Projection {
   std::vector<double> hsum;     // sum of weight * value
   std::vector<uint32_t> count;  // sum of weights; 0 = untouched
   std::vector<int> touched;
-  // Occlusion points, one set per jitter realization: dense per-cell sums
-  // and counts, and the box of cells touched (along hand x, y, z).
-  std::vector<double> ssum[kMaxRealizations];
-  std::vector<uint32_t> scount[kMaxRealizations];
+  // Occlusion points, one set per jitter realization: dense per-cell packed
+  // count and fixed-point value sum (occlusion.cpp), and the box of cells
+  // touched (along hand x, y, z).
+  std::vector<uint64_t> sacc[kMaxRealizations];
   image_ops::Box sbox[kMaxRealizations];
 
   void init(int cells, int realizations) {
@@ -111,8 +111,7 @@ struct Projection {
     count.assign(cells, 0);
     touched.reserve(cells);
     for (int r = 0; r < realizations; ++r) {  // + 16 dummy cells
-      ssum[r].assign(cells + 16, 0.0);
-      scount[r].assign(cells + 16, 0);
+      sacc[r].assign(cells + 16, 0);
       sbox[r] = {1 << 30, -1, 1 << 30, -1};
     }
   }
@@ -124,14 +123,15 @@ struct Workspace {
   std::vector<float> planes;                // 5 padded (S+2)^2 planes
   std::vector<float> images;                // realizations x S^2 occlusion images
   std::vector<uint32_t> neighbours;
-  // Occlusion scratch: the rays' points, the voxel box, the occluded voxels
-  // and one realization's cells.
+  // Occlusion scratch: the rays' points, the voxel box and its list of
+  // marked voxels, the occluded voxels and one realization's cells.
   std::vector<float> ray_x, ray_y, ray_z;
-  std::vector<int32_t> ray_scratch;
+  std::vector<int32_t> ray_scratch, vlist, keep, q0, q1, q2, c0, c1, c2;
   std::vector<uint8_t> vox;
-  std::vector<int32_t> vx, vy, vz, q0, q1, q2, c0, c1, c2;
-  std::vector<uint64_t> vkey;
-  std::vector<double> hx, hy, hz, v0, v1, v2, vg;
+  std::vector<uint64_t> vkey, vhash, a0, a1, a2;
+  std::vector<double> hx, hy, hz, vg;
+  int count_shift = 48;  // of this candidate's packed occlusion accumulators
+  double inv_scale = 1.0;
   std::vector<double> steps;  // U_k
 };
 

@@ -10,9 +10,13 @@
 // Dome: the same voxels at evenly spaced U = (k + 0.5) / K instead of random
 // ones, and the per-pixel median of R images (default 3) whose corner shifts
 // come from a fixed table of normal quantiles indexed by a hash of the voxel
-// index and the image number. The median of a few realizations is closer to
-// any one GPD run than two GPD runs are to each other (docs/encoders.md has
+// index (10 bits of it per image). The median of a few realizations is closer
+// to any one GPD run than two GPD runs are to each other (docs/encoders.md has
 // the figures); the hash makes it independent of threads and call order.
+//
+// Per-cell means are exact integer sums (a count and a fixed-point value sum
+// packed in one 64-bit word), so they do not depend on the order in which the
+// voxels are visited.
 #include <array>
 #include <cstring>
 
@@ -29,6 +33,9 @@ constexpr double kSqrt3 = 1.7320508075688772;
 constexpr double kJitter = 0.3;  // GPD: shift = g * 0.3 * voxel along (1,1,1)
 constexpr int kTableBits = 10;
 constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull;
+constexpr int kPerHash = 64 / kTableBits;  // images per 64-bit voxel hash
+
+inline int jitter_shift(int realization) { return 64 - kTableBits * (realization % kPerHash + 1); }
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
@@ -67,8 +74,9 @@ inline uint64_t voxel_key(int ix, int iy, int iz) {
 
 double occlusion_jitter(int ix, int iy, int iz, int realization) {
   using namespace grasp_detail;
-  return normal_table()[mix(voxel_key(ix, iy, iz) + kGolden * (realization + 1)) >>
-                        (64 - kTableBits)];
+  // One 64-bit hash serves six images: image r takes bits 63 - 10 (r % 6) down.
+  const uint64_t hash = mix(voxel_key(ix, iy, iz) + kGolden * (realization / kPerHash + 1));
+  return normal_table()[(hash >> jitter_shift(realization)) & ((1u << kTableBits) - 1)];
 }
 
 namespace grasp_detail {
@@ -76,12 +84,22 @@ namespace grasp_detail {
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
   const EncoderCloud& cloud = *job.cloud;
   const double h = job.voxel, inv_h = 1.0 / h;
-  // A marked position lies within h*sqrt(3) of its voxel's corner, and the
-  // corner moves by at most |g| * 0.3 * h * sqrt(3) (|g| <= 3.3 in the table):
-  // marks farther than that from the cuboid cannot matter.
-  const double margin = h * kSqrt3 * (1.0 + kJitter * 3.4) + 1e-9;
-  const double elo[3] = {st.x0 - margin, st.y0 - margin, st.z0 - margin};
-  const double ehi[3] = {st.x1 + margin, st.y1 + margin, st.z1 + margin};
+  const std::array<double, 1 << kTableBits>& table = normal_table();
+  double gmax = 0;
+  for (double g : table) gmax = std::max(gmax, std::fabs(g));
+  // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame, and per
+  // hand axis a: the largest corner shift (reach) and the largest distance
+  // from a marked position to its voxel's low corner (|trunc(q/h)h - q| < h
+  // per world axis). Marks farther than both from the cuboid cannot matter.
+  double jh[3], reach[3], margin[3];
+  for (int a = 0; a < 3; ++a) {
+    jh[a] = kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]);
+    reach[a] = gmax * std::fabs(jh[a]) + 1e-9;
+    margin[a] =
+        reach[a] + h * (std::fabs(st.R[a][0]) + std::fabs(st.R[a][1]) + std::fabs(st.R[a][2]));
+  }
+  const double elo[3] = {st.x0 - margin[0], st.y0 - margin[1], st.z0 - margin[2]};
+  const double ehi[3] = {st.x1 + margin[0], st.y1 + margin[1], st.z1 + margin[2]};
   Eigen::Vector3d wlo, whi;
   st.world_box(elo, ehi, wlo, whi);
   int lat_lo[3], dims[3];
@@ -90,8 +108,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     dims[k] = static_cast<int>(std::floor(whi[k] * inv_h)) + 1 - lat_lo[k] + 1;
   }
   const size_t nvox = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
-  // One byte per voxel of the box, all zero between candidates (the scan
-  // below clears what the rays set).
+  // One byte per voxel of the box, all zero between candidates (the listed
+  // voxels are cleared below).
   if (ws.vox.size() < nvox + 8) ws.vox.resize(nvox + 8, 0);
   const int ncam = static_cast<int>(cloud.cameras().size());
 
@@ -123,7 +141,7 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   rj.inv_h = inv_h;
   rj.u = ws.steps.data();
   rj.steps = K;
-  int slot = 0;
+  int slot = 0, listed = 0;
   for (int c = 0; c < ncam; ++c) {
     if (!((seen >> c) & 1u)) continue;
     const int this_slot = slot++;
@@ -152,70 +170,69 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     rj.slot = static_cast<uint8_t>(this_slot);
     const size_t need = 2 * ws.ray_x.size() + K + 16;
     if (ws.ray_scratch.size() < need) ws.ray_scratch.resize(need);
-    kern.mark_rays(rj, ws.vox.data(), ws.ray_scratch.data());
+    if (this_slot == 0) {
+      const size_t most = ws.ray_x.size() * K;
+      if (ws.vlist.size() < most) ws.vlist.resize(most);
+    }
+    listed += kern.mark_rays(rj, ws.vox.data(), ws.ray_scratch.data(), ws.vlist.data());
   }
 
-  // The occluded voxels, in box order (z, y, x); every touched byte is reset.
-  if (ws.vx.size() < nvox) {
-    for (auto* v : {&ws.vx, &ws.vy, &ws.vz}) v->resize(nvox);
-  }
+  // The occluded voxels (first-mark order): those every active camera marked.
+  // Every listed byte is reset.
   int m = 0;
   {
-    int32_t *ox = ws.vx.data(), *oy = ws.vy.data(), *oz = ws.vz.data();
+    int32_t* list = ws.vlist.data();
     uint8_t* vox = ws.vox.data();
     const uint8_t want = static_cast<uint8_t>(active);
-    for (int iz = 0; iz < dims[2]; ++iz)
-      for (int iy = 0; iy < dims[1]; ++iy) {
-        uint8_t* row = vox + (static_cast<size_t>(iz) * dims[1] + iy) * dims[0];
-        for (int x8 = 0; x8 < dims[0]; x8 += 8) {
-          uint64_t word;
-          std::memcpy(&word, row + x8, 8);  // the 8 bytes of slack keep this in range
-          if (!word) continue;
-          const int len = std::min(8, dims[0] - x8);
-          if (len == 8) {
-            const uint64_t zero = 0;
-            std::memcpy(row + x8, &zero, 8);  // one store, not a memset call
-          } else {
-            std::memset(row + x8, 0, len);  // this row's bytes only
-          }
-          // Branch-free compaction of the bytes equal to `active`.
-          for (int k = 0; k < len; ++k, word >>= 8) {
-            ox[m] = x8 + k;
-            oy[m] = iy;
-            oz[m] = iz;
-            m += (word & 0xff) == want;
-          }
-        }
-      }
+    for (int i = 0; i < listed; ++i) {
+      const int32_t v = list[i];
+      list[m] = v;
+      m += vox[v] == want;
+      vox[v] = 0;
+    }
   }
   if (m == 0) return 0;
   if (static_cast<int>(ws.q0.size()) < m) {
+    ws.keep.resize(4 * static_cast<size_t>(m));
     for (auto* v : {&ws.q0, &ws.q1, &ws.q2, &ws.c0, &ws.c1, &ws.c2}) v->resize(m);
-    for (auto* v : {&ws.v0, &ws.v1, &ws.v2, &ws.vg, &ws.hx, &ws.hy, &ws.hz}) v->resize(m);
-    ws.vkey.resize(m);
+    for (auto* v : {&ws.vg, &ws.hx, &ws.hy, &ws.hz}) v->resize(m);
+    for (auto* v : {&ws.vkey, &ws.vhash, &ws.a0, &ws.a1, &ws.a2}) v->resize(m);
   }
   VoxelJob vj{};
-  vj.ix = ws.vx.data();
-  vj.iy = ws.vy.data();
-  vj.iz = ws.vz.data();
+  vj.idx = ws.vlist.data();
   vj.n = m;
   for (int a = 0; a < 3; ++a) {
+    vj.dims[a] = dims[a];
     vj.lat_lo[a] = lat_lo[a];
     for (int b = 0; b < 3; ++b) vj.R[a][b] = st.R[a][b];
     vj.s[a] = st.s[a];
   }
   vj.h = h;
-  kern.corners(vj, {ws.hx.data(), ws.hy.data(), ws.hz.data(), ws.vkey.data()});
+  vj.rlo[0] = st.x0 - reach[0];
+  vj.rlo[1] = st.y0 - reach[1];
+  vj.rlo[2] = st.z0 - reach[2];
+  vj.rhi[0] = st.x1 + reach[0];
+  vj.rhi[1] = st.y1 + reach[1];
+  vj.rhi[2] = st.z1 + reach[2];
+  m = kern.corners(vj, {ws.hx.data(), ws.hy.data(), ws.hz.data(), ws.vkey.data(), ws.keep.data()});
+  if (m == 0) return 0;
+
+  // Packed accumulators: no cell holds more than m points, so with
+  // cbits >= bit width of m the count sits in the top cbits bits and the
+  // fixed-point value sum (each value < 1, scale 2^(64 - 2 cbits)) below.
+  int cbits = 16;
+  while ((int64_t{1} << cbits) <= m) ++cbits;
+  const int count_shift = 64 - cbits;
+  const double scale = std::ldexp(1.0, 64 - 2 * cbits);
 
   JitterJob jj{};
   jj.hx = ws.hx.data();
   jj.hy = ws.hy.data();
   jj.hz = ws.hz.data();
-  jj.key = ws.vkey.data();
+  jj.hash = ws.vhash.data();
   jj.n = m;
-  // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame.
-  for (int a = 0; a < 3; ++a) jj.jh[a] = kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]);
-  jj.table = normal_table().data();
+  for (int a = 0; a < 3; ++a) jj.jh[a] = jh[a];
+  jj.table = table.data();
   jj.x0 = st.x0;
   jj.x1 = st.x1;
   jj.y0 = st.y0;
@@ -228,42 +245,30 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   jj.iu0 = st.iu0;
   jj.iu1 = st.iu1;
   jj.iu2 = st.iu2;
+  jj.scale = scale;
+  jj.unit = uint64_t{1} << count_shift;
   jj.size = st.size;
   int32_t range[7];
-  const JitterOut jo{ws.q0.data(), ws.q1.data(), ws.q2.data(), ws.v0.data(),
-                     ws.v1.data(), ws.v2.data(), ws.c0.data(), ws.c1.data(),
+  const JitterOut jo{ws.q0.data(), ws.q1.data(), ws.q2.data(), ws.a0.data(),
+                     ws.a1.data(), ws.a2.data(), ws.c0.data(), ws.c1.data(),
                      ws.c2.data(), ws.vg.data(), range};
-  const int S = st.size, dummy = S * S;
+  const int S = st.size;
   size_t added = 0;
   for (int r = 0; r < job.realizations; ++r) {
-    jj.salt = kGolden * (r + 1);
+    if (r % kPerHash == 0)
+      kern.hashes(ws.vkey.data(), m, kGolden * (r / kPerHash + 1), ws.vhash.data());
+    jj.shift = jitter_shift(r);
     kern.jitter(jj, jo);
     if (r == 0) added = static_cast<size_t>(range[6]);
     if (range[6] == 0) continue;  // nothing inside: the boxes stay empty
-    uint32_t* n0 = ws.proj[0].scount[r].data();
-    uint32_t* n1 = ws.proj[1].scount[r].data();
-    uint32_t* n2 = ws.proj[2].scount[r].data();
-    double* s0 = ws.proj[0].ssum[r].data();
-    double* s1 = ws.proj[1].ssum[r].data();
-    double* s2 = ws.proj[2].ssum[r].data();
-    // Branch-free: points outside the cuboid go to the dummy cells. One
-    // projection at a time keeps its sums and counts in the L1 cache.
-    for (int i = 0; i < m; ++i) {
-      ++n0[jo.q0[i]];
-      s0[jo.q0[i]] += jo.v0[i];
-    }
-    for (int i = 0; i < m; ++i) {
-      ++n1[jo.q1[i]];
-      s1[jo.q1[i]] += jo.v1[i];
-    }
-    for (int i = 0; i < m; ++i) {
-      ++n2[jo.q2[i]];
-      s2[jo.q2[i]] += jo.v2[i];
-    }
-    for (int d = dummy; d < dummy + 16; ++d) {
-      n0[d] = n1[d] = n2[d] = 0;
-      s0[d] = s1[d] = s2[d] = 0.0;
-    }
+    uint64_t* n0 = ws.proj[0].sacc[r].data();
+    uint64_t* n1 = ws.proj[1].sacc[r].data();
+    uint64_t* n2 = ws.proj[2].sacc[r].data();
+    // Branch-free: points outside the cuboid add 0 to a dummy cell. One
+    // projection at a time keeps its accumulators in the L1 cache.
+    for (int i = 0; i < m; ++i) n0[jo.q0[i]] += jo.a0[i];
+    for (int i = 0; i < m; ++i) n1[jo.q1[i]] += jo.a1[i];
+    for (int i = 0; i < m; ++i) n2[jo.q2[i]] += jo.a2[i];
     // Rows from the first cell coordinate (flipped), columns from the second.
     const int lo0 = range[0], hi0 = range[1], lo1 = range[2], hi1 = range[3], lo2 = range[4],
               hi2 = range[5];
@@ -271,6 +276,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     ws.proj[1].sbox[r] = {S - 1 - hi2, S - 1 - lo2, lo1, hi1};
     ws.proj[2].sbox[r] = {S - 1 - hi2, S - 1 - lo2, lo0, hi0};
   }
+  ws.count_shift = count_shift;
+  ws.inv_scale = 1.0 / scale;
   return added;
 }
 
@@ -282,15 +289,18 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
   for (int r = 0; r < R; ++r) {
     float* img = R == 1 ? out : ws.images.data() + static_cast<size_t>(r) * pixels;
     const image_ops::Box b = pr.sbox[r];
-    uint32_t* cnt = pr.scount[r].data();
-    double* sum = pr.ssum[r].data();
     if (b.r0 <= b.r1) {
-      const float top =
-          occlusion_kernels().occlusion_plane(cnt, sum, S, b.r0, b.r1, b.c0, b.c1, plane);
+      // The plane kernel runs on whole vectors of 8 cells where the row
+      // allows: the extra cells are empty, so they come out 0 as they are.
+      const int w = std::min(S, (b.c1 - b.c0 + 8) & ~7);
+      const int c0 = std::max(0, std::min(b.c0, S - w));
+      const float top = occlusion_kernels().occlusion_plane(
+          pr.sacc[r].data(), ws.count_shift, ws.inv_scale, S, b.r0, b.r1, c0, c0 + w - 1, plane);
       const float* in = plane;
       if (!zero) image_ops::dilate_scale(&in, 1, S, b, &img, top);
-      for (int y = b.r0; y <= b.r1; ++y)
-        std::fill(plane + (y + 1) * P + b.c0 + 1, plane + (y + 1) * P + b.c1 + 2, 0.f);
+      // One span from the box's first to its last cell (the padding between
+      // rows is 0 already).
+      std::fill(plane + (b.r0 + 1) * P + c0 + 1, plane + (b.r1 + 1) * P + c0 + w + 1, 0.f);
     } else if (!zero) {
       std::fill(img, img + pixels, 0.f);
     }

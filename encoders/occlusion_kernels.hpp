@@ -35,39 +35,46 @@ struct RayJob {
   uint8_t slot;            // camera slot a: a voxel at a becomes a + 1
 };
 
-// Occluded voxels (indices in the voxel box) -> their world lattice keys and
-// low corners in the hand frame.
+// Occluded voxels (indices in the voxel box, dims[0] fastest) -> their world
+// lattice keys and low corners in the hand frame, keeping only the corners
+// inside the hand-frame box [rlo, rhi] (the cuboid grown by the largest
+// jitter shift: the others cannot enter it in any realization).
 struct VoxelJob {
-  const int32_t* ix;
-  const int32_t* iy;
-  const int32_t* iz;
+  const int32_t* idx;
   int n;
+  int dims[3];
   int lat_lo[3];
   double R[3][3], s[3], h;
+  double rlo[3], rhi[3];
 };
 
-struct VoxelOut {
+struct VoxelOut {  // n entries each; the kept voxels first, in input order
   double* hx;
   double* hy;
   double* hz;
   uint64_t* key;
+  int32_t* scratch;  // 4 n
 };
 
-// One jitter realization: each corner shifted by its quantile along jh; its
-// cells in the three projections, q_p = row * size + col (size * size + i % 16
-// if the shifted corner is outside the cuboid: dummy cells), and the values
+// One jitter realization: each corner shifted by its quantile
+// g = table[(hash >> shift) & 1023] along jh; its cells in the three
+// projections, q_p = row * size + col (size * size + i % 16 if the shifted
+// corner is outside the cuboid: dummy cells), and the packed accumulator
+// increments a_p = unit + round(value * scale) (0 outside) of the values
 // e_z / size_z, e_x / size_x, e_y / size_y of the three projections.
 struct JitterJob {
   const double* hx;
   const double* hy;
   const double* hz;
-  const uint64_t* key;
+  const uint64_t* hash;
   int n;
+  int shift;            // bits of hash to drop (10 bits per realization)
   double jh[3];         // corner shift per unit of the normal quantile
   const double* table;  // 1024 normal quantiles
-  uint64_t salt;        // kGolden * (realization + 1)
   double x0, x1, y0, y1, z0, z1;
   double k0, k1, k2, iu0, iu1, iu2;
+  double scale;   // fixed-point scale of a value (a power of two)
+  uint64_t unit;  // one count (a power of two above any per-cell value sum)
   int size;
 };
 
@@ -75,9 +82,9 @@ struct JitterOut {
   int32_t* q0;
   int32_t* q1;
   int32_t* q2;
-  double* v0;
-  double* v1;
-  double* v2;
+  uint64_t* a0;
+  uint64_t* a1;
+  uint64_t* a2;
   int32_t* c0;  // scratch, n each
   int32_t* c1;
   int32_t* c2;
@@ -89,16 +96,22 @@ struct JitterOut {
 struct OcclusionKernels {
   // Marks the voxels of job's rays in vox (dims[0] fastest; one slack byte
   // past the box, left 0) following the camera-slot rule; `scratch` holds at
-  // least 2 * n + steps + 16 int32.
-  void (*mark_rays)(const RayJob& job, uint8_t* vox, int32_t* scratch);
-  void (*corners)(const VoxelJob& job, const VoxelOut& out);
+  // least 2 * n + steps + 16 int32. Slot 0 appends every voxel it raises
+  // from 0 to 1 to `list` (first-mark order; room for n * steps entries) and
+  // returns their count; other slots return 0.
+  int (*mark_rays)(const RayJob& job, uint8_t* vox, int32_t* scratch, int32_t* list);
+  // Returns the number of voxels kept (see VoxelJob).
+  int (*corners)(const VoxelJob& job, const VoxelOut& out);
+  // out[i] = splitmix64 finalizer of key[i] + salt.
+  void (*hashes)(const uint64_t* key, int n, uint64_t salt, uint64_t* out);
   void (*jitter)(const JitterJob& job, const JitterOut& out);
   // One realization's "max mean - mean" plane of the cells in rows r0..r1,
-  // columns c0..c1 (cells row-major, S per row) into a zero padded plane
-  // (stride S + 2, pixel (y, x) at (y + 1) * (S + 2) + x + 1); clears those
-  // sums and counts; returns the largest value written.
-  float (*occlusion_plane)(uint32_t* count, double* sum, int S, int r0, int r1, int c0, int c1,
-                           float* plane);
+  // columns c0..c1 (cells row-major, S per row; packed accumulators: count
+  // = acc >> count_shift, value sum = (acc mod 2^count_shift) / scale) into
+  // a zero padded plane (stride S + 2, pixel (y, x) at (y + 1) * (S + 2) +
+  // x + 1); clears those accumulators; returns the largest value written.
+  float (*occlusion_plane)(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
+                           int c0, int c1, float* plane);
 };
 
 const OcclusionKernels& occlusion_kernels(Isa isa);

@@ -21,7 +21,7 @@ inline uint64_t mix64(uint64_t z) {
   return z ^ (z >> 31);
 }
 
-void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
+int mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch, int32_t* list) {
   const int n = j.n;
   int32_t* __restrict kb = scratch;
   int32_t* __restrict ke = scratch + n;
@@ -68,6 +68,10 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
                  d2 = static_cast<unsigned>(j.dims[2]);
   const uint8_t slot = j.slot, next = static_cast<uint8_t>(j.slot + 1);
   const int dummy = j.dims[0] * j.dims[1] * j.dims[2];  // a slack byte past the box
+  int listed = 0;
+  // Slot 0 lists each voxel the first time it is marked; the dummy byte is
+  // held at 1 meanwhile so that it is never listed.
+  if (slot == 0) vox[dummy] = 1;
   for (int i = 0; i < n; ++i) {
     const int m = ke[i] - kb[i] + 1;
     if (m <= 0) continue;
@@ -84,8 +88,13 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
                       (static_cast<unsigned>(iz) < d2) & (t < m);
       idx[t] = ok ? (iz * static_cast<int>(d1) + iy) * static_cast<int>(d0) + ix : dummy;
     }
-    if (slot == 0) {  // the first (often only) camera: a plain store, no branch
-      for (int t = 0; t < m; ++t) vox[idx[t]] = 1;
+    if (slot == 0) {  // the first (often only) camera: branch-free listing
+      for (int t = 0; t < m; ++t) {
+        const int v = idx[t];
+        list[listed] = v;
+        listed += vox[v] == 0;
+        vox[v] = 1;
+      }
     } else {
       for (int t = 0; t < m; ++t) {
         if (idx[t] == dummy) continue;
@@ -95,55 +104,100 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
     }
   }
   vox[dummy] = 0;
+  return listed;
 }
 
-void corners(const VoxelJob& j, const VoxelOut& o) {
+int corners(const VoxelJob& j, const VoxelOut& o) {
   const int n = j.n;
-  const int32_t* __restrict ix = j.ix;
-  const int32_t* __restrict iy = j.iy;
-  const int32_t* __restrict iz = j.iz;
+  const int32_t* __restrict idx = j.idx;
   double* __restrict hx = o.hx;
   double* __restrict hy = o.hy;
   double* __restrict hz = o.hz;
   uint64_t* __restrict key = o.key;
+  int32_t* __restrict keep = o.scratch;
+  int32_t* __restrict xs = o.scratch + n;
+  int32_t* __restrict ys = o.scratch + 2 * n;
+  int32_t* __restrict zs = o.scratch + 3 * n;
   // Scalars, not arrays: the vectorizer keeps them in registers.
   const double r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
   const double r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
   const double r20 = j.R[2][0], r21 = j.R[2][1], r22 = j.R[2][2];
   const double s0 = j.s[0], s1 = j.s[1], s2 = j.s[2], h = j.h;
+  const double lo0 = j.rlo[0], lo1 = j.rlo[1], lo2 = j.rlo[2];
+  const double hi0 = j.rhi[0], hi1 = j.rhi[1], hi2 = j.rhi[2];
   const int l0 = j.lat_lo[0], l1 = j.lat_lo[1], l2 = j.lat_lo[2];
+  const int d0 = j.dims[0], d01 = j.dims[0] * j.dims[1];
+  // Box index -> (x, y, z) in double: (i + 0.5) / d is at least 0.5 / d
+  // from an integer, far more than the rounding of the product.
+  const double inv0 = 1.0 / d0, inv01 = 1.0 / d01;
+  // First the lattice coordinates, then the corners (two loops vectorize).
   for (int i = 0; i < n; ++i) {
-    const int gx = ix[i] + l0, gy = iy[i] + l1, gz = iz[i] + l2;
+    const int v = idx[i];
+    const int z = static_cast<int>((v + 0.5) * inv01);
+    const int rest = v - z * d01;
+    const int y = static_cast<int>((rest + 0.5) * inv0);
+    xs[i] = rest - y * d0 + l0;
+    ys[i] = y + l1;
+    zs[i] = z + l2;
+  }
+  for (int i = 0; i < n; ++i) {
+    const int gx = xs[i], gy = ys[i], gz = zs[i];
     // As occlusion.cpp's voxel_key.
     key[i] = (static_cast<uint64_t>(static_cast<uint32_t>(gx)) << 42) ^
              (static_cast<uint64_t>(static_cast<uint32_t>(gy)) << 21) ^
              static_cast<uint64_t>(static_cast<uint32_t>(gz));
     // As Setup::to_hand of the corner (gx, gy, gz) * h.
     const double dx = gx * h - s0, dy = gy * h - s1, dz = gz * h - s2;
-    hx[i] = r00 * dx + r01 * dy + r02 * dz;
-    hy[i] = r10 * dx + r11 * dy + r12 * dz;
-    hz[i] = r20 * dx + r21 * dy + r22 * dz;
+    const double a = r00 * dx + r01 * dy + r02 * dz;
+    const double b = r10 * dx + r11 * dy + r12 * dz;
+    const double c = r20 * dx + r21 * dy + r22 * dz;
+    hx[i] = a;
+    hy[i] = b;
+    hz[i] = c;
   }
+  for (int i = 0; i < n; ++i) {
+    const double a = hx[i], b = hy[i], c = hz[i];
+    keep[i] = (a >= lo0) & (a <= hi0) & (b >= lo1) & (b <= hi1) & (c >= lo2) & (c <= hi2);
+  }
+  // Branch-free compaction (in place: the write index never passes the read one).
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    hx[m] = hx[i];
+    hy[m] = hy[i];
+    hz[m] = hz[i];
+    key[m] = key[i];
+    m += keep[i];
+  }
+  return m;
 }
 
-__attribute__((noinline)) void quantiles(const uint64_t* __restrict key, int n, uint64_t salt,
+void hashes(const uint64_t* __restrict key, int n, uint64_t salt, uint64_t* __restrict out) {
+  for (int i = 0; i < n; ++i) out[i] = mix64(key[i] + salt);
+}
+
+__attribute__((noinline)) void quantiles(const uint64_t* __restrict hash, int n, int shift,
                                          const double* __restrict table, double* __restrict g) {
-  for (int i = 0; i < n; ++i) g[i] = table[mix64(key[i] + salt) >> 54];
+  for (int i = 0; i < n; ++i) g[i] = table[(hash[i] >> shift) & 1023];
 }
 
 // The corners shifted by their quantiles g along jh (as occlusion_jitter):
 // their cells along hand x, y, z (c0 = -1 outside the cuboid) and values.
 __attribute__((noinline)) void shifted_cells(const JitterJob& j, const double* __restrict g,
                                              int32_t* __restrict c0, int32_t* __restrict c1,
-                                             int32_t* __restrict c2, double* __restrict v0,
-                                             double* __restrict v1, double* __restrict v2) {
+                                             int32_t* __restrict c2, uint64_t* __restrict a0,
+                                             uint64_t* __restrict a1, uint64_t* __restrict a2) {
   const int n = j.n, S = j.size;
   const double* __restrict hx = j.hx;
   const double* __restrict hy = j.hy;
   const double* __restrict hz = j.hz;
   const double jh0 = j.jh[0], jh1 = j.jh[1], jh2 = j.jh[2];
   const double x0 = j.x0, x1 = j.x1, y0 = j.y0, y1 = j.y1, z0 = j.z0, z1 = j.z1;
-  const double k0 = j.k0, k1 = j.k1, k2 = j.k2, iu0 = j.iu0, iu1 = j.iu1, iu2 = j.iu2;
+  const double k0 = j.k0, k1 = j.k1, k2 = j.k2;
+  // Fixed point: v * scale + 2^52 rounds v * scale (< 2^52) to an integer in
+  // the low mantissa bits, exactly alike on every path.
+  const double iu0 = j.iu0 * j.scale, iu1 = j.iu1 * j.scale, iu2 = j.iu2 * j.scale;
+  const double magic = 4503599627370496.0;  // 2^52
+  const uint64_t unit = j.unit, magic_bits = 0x4330000000000000ull;
   for (int i = 0; i < n; ++i) {
     const double qx = hx[i] + g[i] * jh0;
     const double qy = hy[i] + g[i] * jh1;
@@ -157,9 +211,18 @@ __attribute__((noinline)) void shifted_cells(const JitterJob& j, const double* _
     c0[i] = min_i(static_cast<int>(e0 * k0), S - 1) | -static_cast<int>(!inside);
     c1[i] = min_i(static_cast<int>(e1 * k1), S - 1);
     c2[i] = min_i(static_cast<int>(e2 * k2), S - 1);
-    v0[i] = e2 * iu2;
-    v1[i] = e0 * iu0;
-    v2[i] = e1 * iu1;
+    // Outside corners add nothing (their values may be out of range).
+    const double f0 = inside ? e2 * iu2 + magic : magic;
+    const double f1 = inside ? e0 * iu0 + magic : magic;
+    const double f2 = inside ? e1 * iu1 + magic : magic;
+    const uint64_t add = inside ? unit : 0;
+    uint64_t b0, b1, b2;
+    __builtin_memcpy(&b0, &f0, 8);
+    __builtin_memcpy(&b1, &f1, 8);
+    __builtin_memcpy(&b2, &f2, 8);
+    a0[i] = add + (b0 - magic_bits);
+    a1[i] = add + (b1 - magic_bits);
+    a2[i] = add + (b2 - magic_bits);
   }
 }
 
@@ -204,8 +267,8 @@ __attribute__((noinline)) void projection_cells(int n, int S, const int32_t* __r
 void jitter(const JitterJob& j, const JitterOut& o) {
   // The quantiles first (integer hashing and a table lookup), then the
   // geometry: two simple loops vectorize where one would not.
-  quantiles(j.key, j.n, j.salt, j.table, o.g);
-  shifted_cells(j, o.g, o.c0, o.c1, o.c2, o.v0, o.v1, o.v2);
+  quantiles(j.hash, j.n, j.shift, j.table, o.g);
+  shifted_cells(j, o.g, o.c0, o.c1, o.c2, o.a0, o.a1, o.a2);
   projection_cells(j.n, j.size, o.c0, o.c1, o.c2, o.q0, o.q1, o.q2, o.range);
 }
 
@@ -222,18 +285,22 @@ inline float max_non_negative(const float* v, int n, int32_t start) {
   return f;
 }
 
-float occlusion_plane(uint32_t* cnt, double* sum, int S, int r0, int r1, int c0, int c1,
-                      float* plane) {
+float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
+                      int c0, int c1, float* plane) {
   const int P = S + 2, w = c1 - c0 + 1;
+  const uint64_t mask = (uint64_t{1} << count_shift) - 1;
   // An empty cell has sum 0, so its "mean" is 0 and cannot raise the top.
   int32_t top_bits = 0;
   for (int y = r0; y <= r1; ++y) {
-    const uint32_t* __restrict cr = cnt + y * S + c0;
-    const double* __restrict sr = sum + y * S + c0;
+    const uint64_t* __restrict ar = acc + y * S + c0;
     float* __restrict pr = plane + (y + 1) * P + c0 + 1;
     for (int x = 0; x < w; ++x) {
-      const int c = static_cast<int>(cr[x]);
-      pr[x] = static_cast<float>(sr[x] / static_cast<double>(c > 0 ? c : 1));
+      const int64_t a = static_cast<int64_t>(ar[x]);
+      // Both below 2^53: exact conversions; inv_scale is a power of two.
+      const double c = static_cast<double>(static_cast<int64_t>(static_cast<uint64_t>(a) >> count_shift));
+      const double sum = static_cast<double>(a & static_cast<int64_t>(mask));
+      const double mean = sum / (c > 1.0 ? c : 1.0);
+      pr[x] = static_cast<float>(mean * inv_scale);
     }
     const float t = max_non_negative(pr, w, top_bits);
     __builtin_memcpy(&top_bits, &t, sizeof t);
@@ -242,13 +309,11 @@ float occlusion_plane(uint32_t* cnt, double* sum, int S, int r0, int r1, int c0,
   __builtin_memcpy(&top, &top_bits, sizeof top);
   int32_t most_bits = 0;
   for (int y = r0; y <= r1; ++y) {
-    uint32_t* __restrict cr = cnt + y * S + c0;
-    double* __restrict sr = sum + y * S + c0;
+    uint64_t* __restrict ar = acc + y * S + c0;
     float* __restrict pr = plane + (y + 1) * P + c0 + 1;
     for (int x = 0; x < w; ++x) {
-      pr[x] = cr[x] > 0 ? top - pr[x] : 0.f;
-      cr[x] = 0;
-      sr[x] = 0.0;
+      pr[x] = ar[x] > 0 ? top - pr[x] : 0.f;
+      ar[x] = 0;
     }
     const float t = max_non_negative(pr, w, most_bits);
     __builtin_memcpy(&most_bits, &t, sizeof t);
@@ -261,6 +326,6 @@ float occlusion_plane(uint32_t* cnt, double* sum, int S, int r0, int r1, int c0,
 }  // namespace
 
 const OcclusionKernels& kernels() {
-  static const OcclusionKernels k{&mark_rays, &corners, &jitter, &occlusion_plane};
+  static const OcclusionKernels k{&mark_rays, &corners, &hashes, &jitter, &occlusion_plane};
   return k;
 }

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -89,6 +90,7 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
     }
     const size_t nvox = static_cast<size_t>(j.dims[0]) * j.dims[1] * j.dims[2];
     std::vector<int32_t> scratch(2 * n + K + 16);
+    std::vector<int32_t> list(static_cast<size_t>(n) * K + 1);
     for (uint8_t slot : {0, 1}) {
       j.slot = slot;
       // Slot 1 starts from a random mix of 0, 1 and 2 (a second camera).
@@ -96,13 +98,31 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
       if (slot == 1)
         for (size_t v = 0; v < nvox; ++v) start[v] = static_cast<uint8_t>(rng() % 3);
       std::vector<uint8_t> want = start;
-      ref.mark_rays(j, want.data(), scratch.data());
+      const int listed = ref.mark_rays(j, want.data(), scratch.data(), list.data());
       if (n > 100) EXPECT_NE(want, start) << "no voxel marked: the test data miss the box";
       EXPECT_EQ(want[nvox], 0) << "the slack byte is left 0";
+      const std::vector<int32_t> want_list(list.begin(), list.begin() + listed);
+      if (slot == 0) {
+        // The list holds each marked voxel exactly once.
+        std::vector<int32_t> marked;
+        for (size_t v = 0; v < nvox; ++v)
+          if (want[v]) marked.push_back(static_cast<int32_t>(v));
+        std::vector<int32_t> sorted = want_list;
+        std::sort(sorted.begin(), sorted.end());
+        EXPECT_EQ(sorted, marked) << "n " << n;
+        for (size_t v = 0; v < nvox; ++v) EXPECT_LE(want[v], 1);
+      } else {
+        EXPECT_EQ(listed, 0);
+      }
       for (Isa isa : simd_isas()) {
         std::vector<uint8_t> got = start;
-        grasp_detail::occlusion_kernels(isa).mark_rays(j, got.data(), scratch.data());
+        std::vector<int32_t> got_list(list.size(), -1);
+        const int got_listed = grasp_detail::occlusion_kernels(isa).mark_rays(
+            j, got.data(), scratch.data(), got_list.data());
         EXPECT_EQ(got, want) << isa_name(isa) << " n " << n << " slot " << int(slot);
+        ASSERT_EQ(got_listed, listed) << isa_name(isa);
+        EXPECT_EQ(std::vector<int32_t>(got_list.begin(), got_list.begin() + listed), want_list)
+            << isa_name(isa) << " n " << n;
       }
     }
   }
@@ -115,48 +135,92 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
   std::normal_distribution<double> normal(0, 1);
   for (auto& t : table) t = normal(rng);
   for (int n : {1, 5, 17, 640, 3001}) {
-    std::vector<int32_t> ix(n), iy(n), iz(n);
-    std::uniform_int_distribution<int> lat(0, 60);
-    for (int i = 0; i < n; ++i) {
-      ix[i] = lat(rng);
-      iy[i] = lat(rng);
-      iz[i] = lat(rng);
-    }
     grasp_detail::VoxelJob vj{};
-    vj.ix = ix.data();
-    vj.iy = iy.data();
-    vj.iz = iz.data();
+    vj.dims[0] = 61;  // odd sizes
+    vj.dims[1] = 57;
+    vj.dims[2] = 63;
+    std::vector<int32_t> idx(n);
+    std::uniform_int_distribution<int> box(0, vj.dims[0] * vj.dims[1] * vj.dims[2] - 1);
+    for (int i = 0; i < n; ++i) idx[i] = box(rng);
+    vj.idx = idx.data();
     vj.n = n;
     vj.lat_lo[0] = 70;
     vj.lat_lo[1] = -80;
     vj.lat_lo[2] = 140;
     random_rotation(rng, vj.R);
-    vj.s[0] = 0.3;
-    vj.s[1] = -0.15;
-    vj.s[2] = 0.51;
+    vj.s[0] = 0.3015;  // the box centre
+    vj.s[1] = -0.1545;
+    vj.s[2] = 0.5145;
     vj.h = 0.003;
+    for (int a = 0; a < 3; ++a) {
+      vj.rlo[a] = -0.03 - 0.01 * a;
+      vj.rhi[a] = 0.035 + 0.005 * a;
+    }
+    // The definition: integer division of the box index, the corner in the
+    // hand frame, kept when inside [rlo, rhi].
+    std::vector<double> wx, wy, wz;
+    std::vector<uint64_t> wkey;
+    for (int i = 0; i < n; ++i) {
+      const int d01 = vj.dims[0] * vj.dims[1];
+      const int gz = idx[i] / d01 + vj.lat_lo[2];
+      const int gy = idx[i] % d01 / vj.dims[0] + vj.lat_lo[1];
+      const int gx = idx[i] % vj.dims[0] + vj.lat_lo[0];
+      const double d[3] = {gx * vj.h - vj.s[0], gy * vj.h - vj.s[1], gz * vj.h - vj.s[2]};
+      double c[3];
+      for (int a = 0; a < 3; ++a) {
+        const double p0 = vj.R[a][0] * d[0], p1 = vj.R[a][1] * d[1], p2 = vj.R[a][2] * d[2];
+        c[a] = p0 + p1 + p2;
+      }
+      bool keep = true;
+      for (int a = 0; a < 3; ++a) keep = keep && c[a] >= vj.rlo[a] && c[a] <= vj.rhi[a];
+      if (!keep) continue;
+      wx.push_back(c[0]);
+      wy.push_back(c[1]);
+      wz.push_back(c[2]);
+      wkey.push_back((uint64_t(uint32_t(gx)) << 42) ^ (uint64_t(uint32_t(gy)) << 21) ^
+                     uint64_t(uint32_t(gz)));
+    }
+    if (n > 100) EXPECT_GT(wx.size(), 0u) << "no corner kept: the test data miss the box";
+    if (n > 100) EXPECT_LT(wx.size(), size_t(n)) << "every corner kept: the box test is idle";
     std::vector<double> hx(n), hy(n), hz(n);
     std::vector<uint64_t> key(n);
-    ref.corners(vj, {hx.data(), hy.data(), hz.data(), key.data()});
+    std::vector<int32_t> keep(4 * n);
+    const int kept = ref.corners(vj, {hx.data(), hy.data(), hz.data(), key.data(), keep.data()});
+    ASSERT_EQ(kept, static_cast<int>(wx.size()));
+    for (int i = 0; i < kept; ++i) {
+      ASSERT_EQ(key[i], wkey[i]) << i;
+      ASSERT_EQ(hx[i], wx[i]) << i;
+      ASSERT_EQ(hy[i], wy[i]) << i;
+      ASSERT_EQ(hz[i], wz[i]) << i;
+    }
+    std::vector<uint64_t> hash(kept);
+    ref.hashes(key.data(), kept, 0x9e3779b97f4a7c15ull, hash.data());
     for (Isa isa : simd_isas()) {
       std::vector<double> gx(n), gy(n), gz(n);
-      std::vector<uint64_t> gk(n);
-      grasp_detail::occlusion_kernels(isa).corners(vj,
-                                                   {gx.data(), gy.data(), gz.data(), gk.data()});
-      EXPECT_EQ(std::memcmp(gx.data(), hx.data(), 8 * n), 0) << isa_name(isa);
-      EXPECT_EQ(std::memcmp(gy.data(), hy.data(), 8 * n), 0) << isa_name(isa);
-      EXPECT_EQ(std::memcmp(gz.data(), hz.data(), 8 * n), 0) << isa_name(isa);
-      EXPECT_EQ(gk, key) << isa_name(isa);
+      std::vector<uint64_t> gk(n), gh(kept);
+      const int got = grasp_detail::occlusion_kernels(isa).corners(
+          vj, {gx.data(), gy.data(), gz.data(), gk.data(), keep.data()});
+      ASSERT_EQ(got, kept) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(gx.data(), hx.data(), 8 * kept), 0) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(gy.data(), hy.data(), 8 * kept), 0) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(gz.data(), hz.data(), 8 * kept), 0) << isa_name(isa);
+      EXPECT_EQ(std::vector<uint64_t>(gk.begin(), gk.begin() + kept),
+                std::vector<uint64_t>(key.begin(), key.begin() + kept))
+          << isa_name(isa);
+      grasp_detail::occlusion_kernels(isa).hashes(key.data(), kept, 0x9e3779b97f4a7c15ull,
+                                                  gh.data());
+      EXPECT_EQ(gh, hash) << isa_name(isa);
     }
+    if (kept == 0) continue;
     JitterJob j{};
     j.hx = hx.data();
     j.hy = hy.data();
     j.hz = hz.data();
-    j.key = key.data();
-    j.n = n;
+    j.hash = hash.data();
+    j.n = kept;
+    j.shift = 44;
     for (int a = 0; a < 3; ++a) j.jh[a] = 0.0009 * (vj.R[a][0] + vj.R[a][1] + vj.R[a][2]);
     j.table = table.data();
-    j.salt = 0x9e3779b97f4a7c15ull * 2;
     j.x0 = -0.02;
     j.x1 = 0.04;
     j.y0 = -0.05;
@@ -170,75 +234,111 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     j.iu0 = 1 / 0.06;
     j.iu1 = 1 / 0.10;
     j.iu2 = 1 / 0.04;
+    j.scale = std::ldexp(1.0, 32);
+    j.unit = uint64_t{1} << 48;
     struct Buffers {
       std::vector<int32_t> q0, q1, q2, c0, c1, c2;
-      std::vector<double> v0, v1, v2, g;
+      std::vector<uint64_t> a0, a1, a2;
+      std::vector<double> g;
       int32_t range[7];
       explicit Buffers(int n)
-          : q0(n), q1(n), q2(n), c0(n), c1(n), c2(n), v0(n), v1(n), v2(n), g(n) {}
+          : q0(n), q1(n), q2(n), c0(n), c1(n), c2(n), a0(n), a1(n), a2(n), g(n) {}
       JitterOut out() {
-        return {q0.data(), q1.data(), q2.data(), v0.data(), v1.data(), v2.data(),
+        return {q0.data(), q1.data(), q2.data(), a0.data(), a1.data(), a2.data(),
                 c0.data(), c1.data(), c2.data(), g.data(),  range};
       }
     };
-    Buffers want(n);
+    Buffers want(kept);
     ref.jitter(j, want.out());
     const int dummy = 60 * 60;
     int inside = 0;
-    for (int i = 0; i < n; ++i) {
-      inside += want.q0[i] < dummy;
-      EXPECT_EQ(want.q0[i] < dummy, want.q1[i] < dummy);
-      EXPECT_LT(want.q2[i], dummy + 16);
+    for (int i = 0; i < kept; ++i) {
+      // The definition of one point: shift, cuboid test, cells, values.
+      const double g = table[(hash[i] >> 44) & 1023];
+      const double q[3] = {hx[i] + g * j.jh[0], hy[i] + g * j.jh[1], hz[i] + g * j.jh[2]};
+      const bool in =
+          q[0] > j.x0 && q[0] < j.x1 && q[1] > j.y0 && q[1] < j.y1 && q[2] > j.z0 && q[2] < j.z1;
+      inside += in;
+      SCOPED_TRACE("voxel " + std::to_string(i));
+      ASSERT_EQ(want.q0[i] < dummy, in);
+      ASSERT_EQ(want.q1[i] < dummy, in);
+      ASSERT_EQ(want.q2[i] < dummy, in);
+      if (!in) {
+        ASSERT_EQ(want.a0[i] | want.a1[i] | want.a2[i], 0u);
+        ASSERT_LT(want.q2[i], dummy + 16);
+        continue;
+      }
+      const double e[3] = {q[0] - j.x0, q[1] - j.y0, q[2] - j.z0};
+      const int c0 = std::min(int(e[0] * j.k0), 59), c1 = std::min(int(e[1] * j.k1), 59),
+                c2 = std::min(int(e[2] * j.k2), 59);
+      ASSERT_EQ(want.q0[i], (59 - c0) * 60 + c1);
+      ASSERT_EQ(want.q1[i], (59 - c2) * 60 + c1);
+      ASSERT_EQ(want.q2[i], (59 - c2) * 60 + c0);
+      const double v[3] = {e[2] * j.iu2, e[0] * j.iu0, e[1] * j.iu1};
+      const uint64_t* a[3] = {&want.a0[i], &want.a1[i], &want.a2[i]};
+      for (int p = 0; p < 3; ++p)
+        ASSERT_EQ(*a[p], j.unit + static_cast<uint64_t>(std::nearbyint(v[p] * j.scale))) << p;
     }
     EXPECT_EQ(want.range[6], inside);
     if (n > 100) EXPECT_GT(inside, 0);
     for (Isa isa : simd_isas()) {
-      Buffers got(n);
+      Buffers got(kept);
       grasp_detail::occlusion_kernels(isa).jitter(j, got.out());
       EXPECT_EQ(std::vector<int32_t>(got.range, got.range + 7),
                 std::vector<int32_t>(want.range, want.range + 7));
-      for (int i = 0; i < n; ++i) {
-        SCOPED_TRACE(std::string(isa_name(isa)) + " voxel " + std::to_string(i));
-        ASSERT_EQ(got.q0[i], want.q0[i]);
-        ASSERT_EQ(got.q1[i], want.q1[i]);
-        ASSERT_EQ(got.q2[i], want.q2[i]);
-        if (want.q0[i] >= dummy) continue;  // the values of outside points are unused
-        ASSERT_EQ(std::memcmp(&got.v0[i], &want.v0[i], 8), 0);
-        ASSERT_EQ(std::memcmp(&got.v1[i], &want.v1[i], 8), 0);
-        ASSERT_EQ(std::memcmp(&got.v2[i], &want.v2[i], 8), 0);
-      }
+      EXPECT_EQ(got.q0, want.q0) << isa_name(isa);
+      EXPECT_EQ(got.q1, want.q1) << isa_name(isa);
+      EXPECT_EQ(got.q2, want.q2) << isa_name(isa);
+      EXPECT_EQ(got.a0, want.a0) << isa_name(isa);
+      EXPECT_EQ(got.a1, want.a1) << isa_name(isa);
+      EXPECT_EQ(got.a2, want.a2) << isa_name(isa);
     }
   }
-  // The plane: random counts and sums in a box with odd sizes.
-  const int S = 60, P = S + 2;
+  // The plane: random packed counts and sums in a box with odd sizes.
+  const int S = 60, P = S + 2, shift = 45;
+  const double inv_scale = std::ldexp(1.0, -26);
   for (int trial = 0; trial < 6; ++trial) {
-    std::vector<uint32_t> cnt(S * S, 0);
-    std::vector<double> sum(S * S, 0.0);
+    std::vector<uint64_t> acc(S * S, 0);
     const int r0 = trial, r1 = S - 1 - 3 * trial, c0 = 2 * trial + 1, c1 = S - 2 - trial;
     for (int y = r0; y <= r1; ++y)
       for (int x = c0; x <= c1; ++x)
         if (rng() % 3) {
-          cnt[y * S + x] = 1 + rng() % 5;
-          sum[y * S + x] = cnt[y * S + x] * std::uniform_real_distribution<double>(0, 1)(rng);
+          const uint64_t c = 1 + rng() % 5;
+          const uint64_t sum = c * (rng() % (uint64_t{1} << 26));
+          acc[y * S + x] = (c << shift) + sum;
         }
-    std::vector<uint32_t> cw = cnt;
-    std::vector<double> sw = sum;
-    std::vector<float> want(P * P, 0.f);
-    const float mw = ref.occlusion_plane(cw.data(), sw.data(), S, r0, r1, c0, c1, want.data());
+    // The definition: top = largest mean; a cell with points gets top - mean.
+    std::vector<float> mean(S * S, 0.f);
     float top = 0;
-    for (float v : want) top = std::max(top, v);
-    EXPECT_EQ(mw, top);
-    EXPECT_GT(top, 0.f);
-    EXPECT_EQ(cw, std::vector<uint32_t>(S * S, 0));
+    for (int c = 0; c < S * S; ++c) {
+      if (!acc[c]) continue;
+      const double sum = double(acc[c] & ((uint64_t{1} << shift) - 1)) * inv_scale;
+      mean[c] = static_cast<float>(sum / double(acc[c] >> shift));
+      top = std::max(top, mean[c]);
+    }
+    std::vector<float> def(P * P, 0.f);
+    float most = 0;
+    for (int c = 0; c < S * S; ++c)
+      if (acc[c]) {
+        def[(c / S + 1) * P + c % S + 1] = top - mean[c];
+        most = std::max(most, top - mean[c]);
+      }
+    std::vector<uint64_t> aw = acc;
+    std::vector<float> want(P * P, 0.f);
+    const float mw =
+        ref.occlusion_plane(aw.data(), shift, inv_scale, S, r0, r1, c0, c1, want.data());
+    EXPECT_EQ(mw, most);
+    EXPECT_GT(most, 0.f);
+    EXPECT_EQ(std::memcmp(def.data(), want.data(), sizeof(float) * P * P), 0);
+    EXPECT_EQ(aw, std::vector<uint64_t>(S * S, 0));
     for (Isa isa : simd_isas()) {
-      std::vector<uint32_t> cg = cnt;
-      std::vector<double> sg = sum;
+      std::vector<uint64_t> ag = acc;
       std::vector<float> got(P * P, 0.f);
       const float mg = grasp_detail::occlusion_kernels(isa).occlusion_plane(
-          cg.data(), sg.data(), S, r0, r1, c0, c1, got.data());
+          ag.data(), shift, inv_scale, S, r0, r1, c0, c1, got.data());
       EXPECT_EQ(mg, mw) << isa_name(isa);
       EXPECT_EQ(std::memcmp(got.data(), want.data(), sizeof(float) * P * P), 0) << isa_name(isa);
-      EXPECT_EQ(cg, cw);
+      EXPECT_EQ(ag, aw);
     }
   }
 }
