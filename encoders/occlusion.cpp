@@ -95,8 +95,9 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   for (int a = 0; a < 3; ++a) {
     jh[a] = kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]);
     reach[a] = gmax * std::fabs(jh[a]) + 1e-9;
-    margin[a] =
-        reach[a] + h * (std::fabs(st.R[a][0]) + std::fabs(st.R[a][1]) + std::fabs(st.R[a][2]));
+    // + 10 um: far above the rounding of the float ray clip.
+    margin[a] = reach[a] + 1e-5 +
+                h * (std::fabs(st.R[a][0]) + std::fabs(st.R[a][1]) + std::fabs(st.R[a][2]));
   }
   const double elo[3] = {st.x0 - margin[0], st.y0 - margin[1], st.z0 - margin[2]};
   const double ehi[3] = {st.x1 + margin[0], st.y1 + margin[1], st.z1 + margin[2]};
@@ -168,7 +169,7 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     rj.z = ws.ray_z.data();
     rj.n = static_cast<int>(ws.ray_x.size());
     rj.slot = static_cast<uint8_t>(this_slot);
-    const size_t need = 2 * ws.ray_x.size() + K + 16;
+    const size_t need = (2 + static_cast<size_t>(K)) * ws.ray_x.size() + 16;
     if (ws.ray_scratch.size() < need) ws.ray_scratch.resize(need);
     if (this_slot == 0) {
       const size_t most = ws.ray_x.size() * K;
@@ -177,20 +178,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     listed += kern.mark_rays(rj, ws.vox.data(), ws.ray_scratch.data(), ws.vlist.data());
   }
 
-  // The occluded voxels (first-mark order): those every active camera marked.
-  // Every listed byte is reset.
-  int m = 0;
-  {
-    int32_t* list = ws.vlist.data();
-    uint8_t* vox = ws.vox.data();
-    const uint8_t want = static_cast<uint8_t>(active);
-    for (int i = 0; i < listed; ++i) {
-      const int32_t v = list[i];
-      list[m] = v;
-      m += vox[v] == want;
-      vox[v] = 0;
-    }
-  }
+  // The occluded voxels (first-mark order) that can reach the cuboid.
+  int m = listed;
   if (m == 0) return 0;
   if (static_cast<int>(ws.q0.size()) < m) {
     ws.keep.resize(4 * static_cast<size_t>(m));
@@ -201,6 +190,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   VoxelJob vj{};
   vj.idx = ws.vlist.data();
   vj.n = m;
+  vj.vox = ws.vox.data();
+  vj.want = static_cast<uint8_t>(active);
   for (int a = 0; a < 3; ++a) {
     vj.dims[a] = dims[a];
     vj.lat_lo[a] = lat_lo[a];

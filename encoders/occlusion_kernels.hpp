@@ -35,13 +35,17 @@ struct RayJob {
   uint8_t slot;            // camera slot a: a voxel at a becomes a + 1
 };
 
-// Occluded voxels (indices in the voxel box, dims[0] fastest) -> their world
-// lattice keys and low corners in the hand frame, keeping only the corners
+// Listed voxels (indices in the voxel box, dims[0] fastest) -> their world
+// lattice keys and low corners in the hand frame, keeping only the occluded
+// ones (vox[idx] == want: every active camera marked them) whose corners lie
 // inside the hand-frame box [rlo, rhi] (the cuboid grown by the largest
-// jitter shift: the others cannot enter it in any realization).
+// jitter shift: the others cannot enter it in any realization). Resets
+// vox[idx] to 0 for every listed voxel.
 struct VoxelJob {
   const int32_t* idx;
   int n;
+  uint8_t* vox;
+  uint8_t want;
   int dims[3];
   int lat_lo[3];
   double R[3][3], s[3], h;
@@ -96,7 +100,7 @@ struct JitterOut {
 struct OcclusionKernels {
   // Marks the voxels of job's rays in vox (dims[0] fastest; one slack byte
   // past the box, left 0) following the camera-slot rule; `scratch` holds at
-  // least 2 * n + steps + 16 int32. Slot 0 appends every voxel it raises
+  // least (2 + steps) * n + 16 int32. Slot 0 appends every voxel it raises
   // from 0 to 1 to `list` (first-mark order; room for n * steps entries) and
   // returns their count; other slots return 0.
   int (*mark_rays)(const RayJob& job, uint8_t* vox, int32_t* scratch, int32_t* list);

@@ -28,8 +28,10 @@ int mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch, int32_t* list) {
   int32_t* __restrict idx = scratch + 2 * n;
   // Clip each ray p + t * ray, t in [0, 1], to [elo, ehi] in float; an axis
   // the ray is parallel to gets a huge inverse (inside: no limit, outside:
-  // t0 > 1). Step k sits at t = (k + 0.5) / K; truncation and two extra steps
-  // on each side make the range conservative.
+  // t0 > 1). Step k sits at t = (k + 0.5) / K: the steps needed are
+  // ceil(t0 K - 0.5) .. floor(t1 K - 0.5); truncation (<= the first) and one
+  // extra step at the end cover the float rounding, which the caller's
+  // 10 um extra margin on the box keeps far below a step.
   float inv[3];
   for (int a = 0; a < 3; ++a) inv[a] = abs_f(j.ray_h[a]) > 1e-30f ? 1.f / j.ray_h[a] : 1e30f;
   const float K = static_cast<float>(j.steps);
@@ -57,8 +59,8 @@ int mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch, int32_t* list) {
     const float t1 = min_f(min_f(1.f, max_f(a0, b0)), min_f(max_f(a1, b1), max_f(a2, b2)));
     // t0 > t1: the ray misses (an empty range 1..0).
     const int miss = t0 > t1;
-    const int b = max_i(0, static_cast<int>(t0 * K - 0.5f) - 2);
-    const int e = min_i(last, static_cast<int>(t1 * K - 0.5f) + 2);
+    const int b = max_i(0, static_cast<int>(t0 * K - 0.5f));
+    const int e = min_i(last, static_cast<int>(t1 * K - 0.5f) + 1);
     kb[i] = b | miss;
     ke[i] = e * (1 - miss);
   }
@@ -68,15 +70,16 @@ int mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch, int32_t* list) {
                  d2 = static_cast<unsigned>(j.dims[2]);
   const uint8_t slot = j.slot, next = static_cast<uint8_t>(j.slot + 1);
   const int dummy = j.dims[0] * j.dims[1] * j.dims[2];  // a slack byte past the box
-  int listed = 0;
-  // Slot 0 lists each voxel the first time it is marked; the dummy byte is
-  // held at 1 meanwhile so that it is never listed.
-  if (slot == 0) vox[dummy] = 1;
+  // All rays' marks one after another in idx (each ray's 16-lane blocks
+  // overlap the next ray's start), then one pass over them: no loop exit
+  // per ray to mispredict.
+  int total = 0;
   for (int i = 0; i < n; ++i) {
     const int m = ke[i] - kb[i] + 1;
     if (m <= 0) continue;
     const double px = X[i], py = Y[i], pz = Z[i];
     const double* __restrict u = j.u + kb[i];
+    int32_t* __restrict out = idx + total;
     // Whole vectors: the range is rounded up to 16 steps (u has 16 padding
     // entries), the extra lanes go to the dummy byte.
     const int m16 = (m + 15) & ~15;
@@ -85,22 +88,27 @@ int mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch, int32_t* list) {
       const int iy = static_cast<int>((py + u[t] * ry) * ih) - l1;
       const int iz = static_cast<int>((pz + u[t] * rz) * ih) - l2;
       const bool ok = (static_cast<unsigned>(ix) < d0) & (static_cast<unsigned>(iy) < d1) &
-                      (static_cast<unsigned>(iz) < d2) & (t < m);
-      idx[t] = ok ? (iz * static_cast<int>(d1) + iy) * static_cast<int>(d0) + ix : dummy;
+                      (static_cast<unsigned>(iz) < d2);
+      out[t] = ok ? (iz * static_cast<int>(d1) + iy) * static_cast<int>(d0) + ix : dummy;
     }
-    if (slot == 0) {  // the first (often only) camera: branch-free listing
-      for (int t = 0; t < m; ++t) {
-        const int v = idx[t];
-        list[listed] = v;
-        listed += vox[v] == 0;
-        vox[v] = 1;
-      }
-    } else {
-      for (int t = 0; t < m; ++t) {
-        if (idx[t] == dummy) continue;
-        uint8_t& v = vox[idx[t]];
-        v = v == slot ? next : v;
-      }
+    total += m;
+  }
+  int listed = 0;
+  if (slot == 0) {
+    // The first (often only) camera lists each voxel the first time it is
+    // marked, branch-free; the dummy byte is held at 1 meanwhile so that it
+    // is never listed.
+    vox[dummy] = 1;
+    for (int t = 0; t < total; ++t) {
+      const int v = idx[t];
+      list[listed] = v;
+      listed += vox[v] == 0;
+      vox[v] = 1;
+    }
+  } else {
+    for (int t = 0; t < total; ++t) {
+      uint8_t& v = vox[idx[t]];
+      v = v == slot ? next : v;
     }
   }
   vox[dummy] = 0;
@@ -159,14 +167,21 @@ int corners(const VoxelJob& j, const VoxelOut& o) {
     const double a = hx[i], b = hy[i], c = hz[i];
     keep[i] = (a >= lo0) & (a <= hi0) & (b >= lo1) & (b <= hi1) & (c >= lo2) & (c <= hi2);
   }
-  // Branch-free compaction (in place: the write index never passes the read one).
+  // Branch-free compaction (in place: the write index never passes the read
+  // one) of the voxels every camera marked that can reach the cuboid; every
+  // listed voxel's byte is reset.
+  uint8_t* vox = j.vox;
+  const uint8_t want = j.want;
   int m = 0;
   for (int i = 0; i < n; ++i) {
+    const int v = idx[i];
+    const int k = keep[i] & (vox[v] == want);
+    vox[v] = 0;
     hx[m] = hx[i];
     hy[m] = hy[i];
     hz[m] = hz[i];
     key[m] = key[i];
-    m += keep[i];
+    m += k;
   }
   return m;
 }
@@ -289,6 +304,7 @@ float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, i
                       int c0, int c1, float* plane) {
   const int P = S + 2, w = c1 - c0 + 1;
   const uint64_t mask = (uint64_t{1} << count_shift) - 1;
+  const float inv = static_cast<float>(inv_scale);
   // An empty cell has sum 0, so its "mean" is 0 and cannot raise the top.
   int32_t top_bits = 0;
   for (int y = r0; y <= r1; ++y) {
@@ -296,11 +312,13 @@ float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, i
     float* __restrict pr = plane + (y + 1) * P + c0 + 1;
     for (int x = 0; x < w; ++x) {
       const int64_t a = static_cast<int64_t>(ar[x]);
-      // Both below 2^53: exact conversions; inv_scale is a power of two.
-      const double c = static_cast<double>(static_cast<int64_t>(static_cast<uint64_t>(a) >> count_shift));
-      const double sum = static_cast<double>(a & static_cast<int64_t>(mask));
-      const double mean = sum / (c > 1.0 ? c : 1.0);
-      pr[x] = static_cast<float>(mean * inv_scale);
+      // Both below 2^53: exact in double, then one rounding to float each;
+      // a float division (twice the lanes of a double one, which would
+      // dominate this loop); inv_scale is a power of two.
+      const float c = static_cast<float>(
+          static_cast<double>(static_cast<int64_t>(static_cast<uint64_t>(a) >> count_shift)));
+      const float sum = static_cast<float>(static_cast<double>(a & static_cast<int64_t>(mask)));
+      pr[x] = sum / (c > 1.f ? c : 1.f) * inv;
     }
     const float t = max_non_negative(pr, w, top_bits);
     __builtin_memcpy(&top_bits, &t, sizeof t);

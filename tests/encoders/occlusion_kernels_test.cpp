@@ -89,7 +89,7 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
       j.dims[a] = 83 + a;  // odd sizes
     }
     const size_t nvox = static_cast<size_t>(j.dims[0]) * j.dims[1] * j.dims[2];
-    std::vector<int32_t> scratch(2 * n + K + 16);
+    std::vector<int32_t> scratch((2 + K) * n + 16);
     std::vector<int32_t> list(static_cast<size_t>(n) * K + 1);
     for (uint8_t slot : {0, 1}) {
       j.slot = slot;
@@ -139,11 +139,18 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     vj.dims[0] = 61;  // odd sizes
     vj.dims[1] = 57;
     vj.dims[2] = 63;
-    std::vector<int32_t> idx(n);
-    std::uniform_int_distribution<int> box(0, vj.dims[0] * vj.dims[1] * vj.dims[2] - 1);
-    for (int i = 0; i < n; ++i) idx[i] = box(rng);
+    // Distinct box indices in random order (a list of marked voxels), and
+    // marks 0..2 of which 2 means "occluded" (two cameras).
+    const int nbox = vj.dims[0] * vj.dims[1] * vj.dims[2];
+    std::vector<int32_t> all(nbox);
+    for (int v = 0; v < nbox; ++v) all[v] = v;
+    std::shuffle(all.begin(), all.end(), rng);
+    const std::vector<int32_t> idx(all.begin(), all.begin() + n);
+    std::vector<uint8_t> vox(nbox + 1, 0);
+    for (int v : idx) vox[v] = static_cast<uint8_t>(rng() % 8 ? 2 : rng() % 2);
     vj.idx = idx.data();
     vj.n = n;
+    vj.want = 2;
     vj.lat_lo[0] = 70;
     vj.lat_lo[1] = -80;
     vj.lat_lo[2] = 140;
@@ -171,7 +178,7 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
         const double p0 = vj.R[a][0] * d[0], p1 = vj.R[a][1] * d[1], p2 = vj.R[a][2] * d[2];
         c[a] = p0 + p1 + p2;
       }
-      bool keep = true;
+      bool keep = vox[idx[i]] == 2;
       for (int a = 0; a < 3; ++a) keep = keep && c[a] >= vj.rlo[a] && c[a] <= vj.rhi[a];
       if (!keep) continue;
       wx.push_back(c[0]);
@@ -185,8 +192,11 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     std::vector<double> hx(n), hy(n), hz(n);
     std::vector<uint64_t> key(n);
     std::vector<int32_t> keep(4 * n);
+    std::vector<uint8_t> vw = vox;
+    vj.vox = vw.data();
     const int kept = ref.corners(vj, {hx.data(), hy.data(), hz.data(), key.data(), keep.data()});
     ASSERT_EQ(kept, static_cast<int>(wx.size()));
+    EXPECT_EQ(vw, std::vector<uint8_t>(nbox + 1, 0)) << "every listed voxel is reset";
     for (int i = 0; i < kept; ++i) {
       ASSERT_EQ(key[i], wkey[i]) << i;
       ASSERT_EQ(hx[i], wx[i]) << i;
@@ -198,8 +208,11 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     for (Isa isa : simd_isas()) {
       std::vector<double> gx(n), gy(n), gz(n);
       std::vector<uint64_t> gk(n), gh(kept);
+      std::vector<uint8_t> vg = vox;
+      vj.vox = vg.data();
       const int got = grasp_detail::occlusion_kernels(isa).corners(
           vj, {gx.data(), gy.data(), gz.data(), gk.data(), keep.data()});
+      EXPECT_EQ(vg, vw) << isa_name(isa);
       ASSERT_EQ(got, kept) << isa_name(isa);
       EXPECT_EQ(std::memcmp(gx.data(), hx.data(), 8 * kept), 0) << isa_name(isa);
       EXPECT_EQ(std::memcmp(gy.data(), hy.data(), 8 * kept), 0) << isa_name(isa);
@@ -312,8 +325,10 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     float top = 0;
     for (int c = 0; c < S * S; ++c) {
       if (!acc[c]) continue;
-      const double sum = double(acc[c] & ((uint64_t{1} << shift) - 1)) * inv_scale;
-      mean[c] = static_cast<float>(sum / double(acc[c] >> shift));
+      // Float count and sum (rounded once from the exact integers), float division.
+      const float sum = static_cast<float>(double(acc[c] & ((uint64_t{1} << shift) - 1)));
+      const float count = static_cast<float>(double(acc[c] >> shift));
+      mean[c] = sum / count * static_cast<float>(inv_scale);
       top = std::max(top, mean[c]);
     }
     std::vector<float> def(P * P, 0.f);
