@@ -181,11 +181,15 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   // The occluded voxels (first-mark order) that can reach the cuboid.
   int m = listed;
   if (m == 0) return 0;
-  if (static_cast<int>(ws.q0.size()) < m) {
+  if (static_cast<int>(ws.hx.size()) < m) {
     ws.keep.resize(4 * static_cast<size_t>(m));
-    for (auto* v : {&ws.q0, &ws.q1, &ws.q2, &ws.c0, &ws.c1, &ws.c2}) v->resize(m);
-    for (auto* v : {&ws.vg, &ws.hx, &ws.hy, &ws.hz}) v->resize(m);
-    for (auto* v : {&ws.vkey, &ws.vhash, &ws.a0, &ws.a1, &ws.a2}) v->resize(m);
+    for (auto* v : {&ws.hx, &ws.hy, &ws.hz}) v->resize(m);
+    for (auto* v : {&ws.vkey, &ws.vhash}) v->resize(m);
+  }
+  if (ws.q0.empty()) {
+    for (auto* v : {&ws.q0, &ws.q1, &ws.q2, &ws.c0, &ws.c1, &ws.c2}) v->resize(kJitterBlock);
+    for (auto* v : {&ws.a0, &ws.a1, &ws.a2}) v->resize(kJitterBlock);
+    ws.vg.resize(kJitterBlock);
   }
   VoxelJob vj{};
   vj.idx = ws.vlist.data();
@@ -240,26 +244,28 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   jj.unit = uint64_t{1} << count_shift;
   jj.size = st.size;
   int32_t range[7];
-  const JitterOut jo{ws.q0.data(), ws.q1.data(), ws.q2.data(), ws.a0.data(),
-                     ws.a1.data(), ws.a2.data(), ws.c0.data(), ws.c1.data(),
-                     ws.c2.data(), ws.vg.data(), range};
   const int S = st.size;
   size_t added = 0;
   for (int r = 0; r < job.realizations; ++r) {
     if (r % kPerHash == 0)
       kern.hashes(ws.vkey.data(), m, kGolden * (r / kPerHash + 1), ws.vhash.data());
     jj.shift = jitter_shift(r);
+    const JitterOut jo{
+        {ws.proj[0].sacc[r].data(), ws.proj[1].sacc[r].data(), ws.proj[2].sacc[r].data()},
+        ws.q0.data(),
+        ws.q1.data(),
+        ws.q2.data(),
+        ws.a0.data(),
+        ws.a1.data(),
+        ws.a2.data(),
+        ws.c0.data(),
+        ws.c1.data(),
+        ws.c2.data(),
+        ws.vg.data(),
+        range};
     kern.jitter(jj, jo);
     if (r == 0) added = static_cast<size_t>(range[6]);
     if (range[6] == 0) continue;  // nothing inside: the boxes stay empty
-    uint64_t* n0 = ws.proj[0].sacc[r].data();
-    uint64_t* n1 = ws.proj[1].sacc[r].data();
-    uint64_t* n2 = ws.proj[2].sacc[r].data();
-    // Branch-free: points outside the cuboid add 0 to a dummy cell. One
-    // projection at a time keeps its accumulators in the L1 cache.
-    for (int i = 0; i < m; ++i) n0[jo.q0[i]] += jo.a0[i];
-    for (int i = 0; i < m; ++i) n1[jo.q1[i]] += jo.a1[i];
-    for (int i = 0; i < m; ++i) n2[jo.q2[i]] += jo.a2[i];
     // Rows from the first cell coordinate (flipped), columns from the second.
     const int lo0 = range[0], hi0 = range[1], lo1 = range[2], hi1 = range[3], lo2 = range[4],
               hi2 = range[5];

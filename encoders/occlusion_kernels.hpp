@@ -62,10 +62,10 @@ struct VoxelOut {  // n entries each; the kept voxels first, in input order
 
 // One jitter realization: each corner shifted by its quantile
 // g = table[(hash >> shift) & 1023] along jh; its cells in the three
-// projections, q_p = row * size + col (size * size + i % 16 if the shifted
-// corner is outside the cuboid: dummy cells), and the packed accumulator
-// increments a_p = unit + round(value * scale) (0 outside) of the values
-// e_z / size_z, e_x / size_x, e_y / size_y of the three projections.
+// projections, q_p = row * size + col, and the values e_z / size_z,
+// e_x / size_x, e_y / size_y of the three projections, added to the packed
+// accumulators acc_p[q_p] += unit + round(value * scale). Corners outside the
+// cuboid add nothing.
 struct JitterJob {
   const double* hx;
   const double* hy;
@@ -82,18 +82,22 @@ struct JitterJob {
   int size;
 };
 
+constexpr int kJitterBlock = 256;
+
 struct JitterOut {
+  uint64_t* acc[3];  // size * size + 16 each (16 dummy cells, left 0)
+  // Scratch, kJitterBlock each.
   int32_t* q0;
   int32_t* q1;
   int32_t* q2;
   uint64_t* a0;
   uint64_t* a1;
   uint64_t* a2;
-  int32_t* c0;  // scratch, n each
+  int32_t* c0;
   int32_t* c1;
   int32_t* c2;
   double* g;
-  // Inside points: min, max of the cell along hand x, y, z; their count.
+  // Inside corners: min, max of the cell along hand x, y, z; their count.
   int32_t* range;  // 7
 };
 

@@ -173,6 +173,20 @@ int corners(const VoxelJob& j, const VoxelOut& o) {
   uint8_t* vox = j.vox;
   const uint8_t want = j.want;
   int m = 0;
+  if (want == 1) {
+    // One camera: every listed voxel is at 1; no test (whose load would sit
+    // on the chain of write indices).
+    for (int i = 0; i < n; ++i) {
+      vox[idx[i]] = 0;
+      const int k = keep[i];
+      hx[m] = hx[i];
+      hy[m] = hy[i];
+      hz[m] = hz[i];
+      key[m] = key[i];
+      m += k;
+    }
+    return m;
+  }
   for (int i = 0; i < n; ++i) {
     const int v = idx[i];
     const int k = keep[i] & (vox[v] == want);
@@ -197,14 +211,15 @@ __attribute__((noinline)) void quantiles(const uint64_t* __restrict hash, int n,
 
 // The corners shifted by their quantiles g along jh (as occlusion_jitter):
 // their cells along hand x, y, z (c0 = -1 outside the cuboid) and values.
-__attribute__((noinline)) void shifted_cells(const JitterJob& j, const double* __restrict g,
-                                             int32_t* __restrict c0, int32_t* __restrict c1,
-                                             int32_t* __restrict c2, uint64_t* __restrict a0,
-                                             uint64_t* __restrict a1, uint64_t* __restrict a2) {
-  const int n = j.n, S = j.size;
-  const double* __restrict hx = j.hx;
-  const double* __restrict hy = j.hy;
-  const double* __restrict hz = j.hz;
+__attribute__((noinline)) void shifted_cells(const JitterJob& j, int begin, int n,
+                                             const double* __restrict g, int32_t* __restrict c0,
+                                             int32_t* __restrict c1, int32_t* __restrict c2,
+                                             uint64_t* __restrict a0, uint64_t* __restrict a1,
+                                             uint64_t* __restrict a2) {
+  const int S = j.size;
+  const double* __restrict hx = j.hx + begin;
+  const double* __restrict hy = j.hy + begin;
+  const double* __restrict hz = j.hz + begin;
   const double jh0 = j.jh[0], jh1 = j.jh[1], jh2 = j.jh[2];
   const double x0 = j.x0, x1 = j.x1, y0 = j.y0, y1 = j.y1, z0 = j.z0, z1 = j.z1;
   const double k0 = j.k0, k1 = j.k1, k2 = j.k2;
@@ -251,7 +266,8 @@ __attribute__((noinline)) void projection_cells(int n, int S, const int32_t* __r
                                                 int32_t* __restrict q0, int32_t* __restrict q1,
                                                 int32_t* __restrict q2, int32_t* range) {
   const int dummy = S * S;
-  int lo0 = S, lo1 = S, lo2 = S, hi0 = -1, hi1 = -1, hi2 = -1, count = 0;
+  int lo0 = range[0], hi0 = range[1], lo1 = range[2], hi1 = range[3], lo2 = range[4],
+      hi2 = range[5], count = range[6];
   for (int i = 0; i < n; ++i) {
     const int a = c0[i], b = c1[i], c = c2[i];
     const bool inside = a >= 0;
@@ -280,11 +296,34 @@ __attribute__((noinline)) void projection_cells(int n, int S, const int32_t* __r
 }
 
 void jitter(const JitterJob& j, const JitterOut& o) {
-  // The quantiles first (integer hashing and a table lookup), then the
-  // geometry: two simple loops vectorize where one would not.
-  quantiles(j.hash, j.n, j.shift, j.table, o.g);
-  shifted_cells(j, o.g, o.c0, o.c1, o.c2, o.a0, o.a1, o.a2);
-  projection_cells(j.n, j.size, o.c0, o.c1, o.c2, o.q0, o.q1, o.q2, o.range);
+  const int S = j.size;
+  int32_t* range = o.range;
+  range[0] = range[2] = range[4] = S;
+  range[1] = range[3] = range[5] = -1;
+  range[6] = 0;
+  uint64_t* __restrict acc0 = o.acc[0];
+  uint64_t* __restrict acc1 = o.acc[1];
+  uint64_t* __restrict acc2 = o.acc[2];
+  // Blocks of kJitterBlock corners: the intermediate arrays stay in the L1
+  // cache. Per block the quantiles first (a table lookup), then the
+  // geometry (simple loops vectorize where one would not), then the three
+  // scatters (integer adds: the order does not matter; points outside the
+  // cuboid add 0 to a dummy cell).
+  for (int begin = 0; begin < j.n; begin += kJitterBlock) {
+    const int n = min_i(kJitterBlock, j.n - begin);
+    quantiles(j.hash + begin, n, j.shift, j.table, o.g);
+    shifted_cells(j, begin, n, o.g, o.c0, o.c1, o.c2, o.a0, o.a1, o.a2);
+    projection_cells(n, S, o.c0, o.c1, o.c2, o.q0, o.q1, o.q2, range);
+    const int32_t* __restrict q0 = o.q0;
+    const int32_t* __restrict q1 = o.q1;
+    const int32_t* __restrict q2 = o.q2;
+    const uint64_t* __restrict a0 = o.a0;
+    const uint64_t* __restrict a1 = o.a1;
+    const uint64_t* __restrict a2 = o.a2;
+    for (int i = 0; i < n; ++i) acc0[q0[i]] += a0[i];
+    for (int i = 0; i < n; ++i) acc1[q1[i]] += a1[i];
+    for (int i = 0; i < n; ++i) acc2[q2[i]] += a2[i];
+  }
 }
 
 // Non-negative floats order like their bit patterns: the maxima below are

@@ -134,7 +134,7 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
   std::vector<double> table(1024);
   std::normal_distribution<double> normal(0, 1);
   for (auto& t : table) t = normal(rng);
-  for (int n : {1, 5, 17, 640, 3001}) {
+  for (int n : {1, 5, 17, 640, 3001, 20001}) {
     grasp_detail::VoxelJob vj{};
     vj.dims[0] = 61;  // odd sizes
     vj.dims[1] = 57;
@@ -146,11 +146,13 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     for (int v = 0; v < nbox; ++v) all[v] = v;
     std::shuffle(all.begin(), all.end(), rng);
     const std::vector<int32_t> idx(all.begin(), all.begin() + n);
+    // One camera (want 1: every listed voxel is at 1) or two (want 2).
+    const uint8_t occluded = (n == 640 || n == 20001) ? 1 : 2;
     std::vector<uint8_t> vox(nbox + 1, 0);
-    for (int v : idx) vox[v] = static_cast<uint8_t>(rng() % 8 ? 2 : rng() % 2);
+    for (int v : idx) vox[v] = occluded == 1 ? 1 : static_cast<uint8_t>(rng() % 8 ? 2 : 1);
     vj.idx = idx.data();
     vj.n = n;
-    vj.want = 2;
+    vj.want = occluded;
     vj.lat_lo[0] = 70;
     vj.lat_lo[1] = -80;
     vj.lat_lo[2] = 140;
@@ -178,7 +180,7 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
         const double p0 = vj.R[a][0] * d[0], p1 = vj.R[a][1] * d[1], p2 = vj.R[a][2] * d[2];
         c[a] = p0 + p1 + p2;
       }
-      bool keep = vox[idx[i]] == 2;
+      bool keep = vox[idx[i]] == occluded;
       for (int a = 0; a < 3; ++a) keep = keep && c[a] >= vj.rlo[a] && c[a] <= vj.rhi[a];
       if (!keep) continue;
       wx.push_back(c[0]);
@@ -250,61 +252,71 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     j.scale = std::ldexp(1.0, 32);
     j.unit = uint64_t{1} << 48;
     struct Buffers {
+      std::vector<uint64_t> acc[3];
       std::vector<int32_t> q0, q1, q2, c0, c1, c2;
       std::vector<uint64_t> a0, a1, a2;
       std::vector<double> g;
       int32_t range[7];
-      explicit Buffers(int n)
-          : q0(n), q1(n), q2(n), c0(n), c1(n), c2(n), a0(n), a1(n), a2(n), g(n) {}
+      Buffers() {
+        const int B = grasp_detail::kJitterBlock;
+        for (auto& a : acc) a.assign(60 * 60 + 16, 0);
+        for (auto* v : {&q0, &q1, &q2, &c0, &c1, &c2}) v->resize(B);
+        for (auto* v : {&a0, &a1, &a2}) v->resize(B);
+        g.resize(B);
+      }
       JitterOut out() {
-        return {q0.data(), q1.data(), q2.data(), a0.data(), a1.data(), a2.data(),
-                c0.data(), c1.data(), c2.data(), g.data(),  range};
+        return {{acc[0].data(), acc[1].data(), acc[2].data()},
+                q0.data(),
+                q1.data(),
+                q2.data(),
+                a0.data(),
+                a1.data(),
+                a2.data(),
+                c0.data(),
+                c1.data(),
+                c2.data(),
+                g.data(),
+                range};
       }
     };
-    Buffers want(kept);
-    ref.jitter(j, want.out());
-    const int dummy = 60 * 60;
-    int inside = 0;
+    // The definition, point by point: shift, cuboid test, cells, values.
+    std::vector<uint64_t> def[3];
+    for (auto& a : def) a.assign(60 * 60 + 16, 0);
+    int def_range[7] = {60, -1, 60, -1, 60, -1, 0};
     for (int i = 0; i < kept; ++i) {
-      // The definition of one point: shift, cuboid test, cells, values.
       const double g = table[(hash[i] >> 44) & 1023];
       const double q[3] = {hx[i] + g * j.jh[0], hy[i] + g * j.jh[1], hz[i] + g * j.jh[2]};
       const bool in =
           q[0] > j.x0 && q[0] < j.x1 && q[1] > j.y0 && q[1] < j.y1 && q[2] > j.z0 && q[2] < j.z1;
-      inside += in;
-      SCOPED_TRACE("voxel " + std::to_string(i));
-      ASSERT_EQ(want.q0[i] < dummy, in);
-      ASSERT_EQ(want.q1[i] < dummy, in);
-      ASSERT_EQ(want.q2[i] < dummy, in);
-      if (!in) {
-        ASSERT_EQ(want.a0[i] | want.a1[i] | want.a2[i], 0u);
-        ASSERT_LT(want.q2[i], dummy + 16);
-        continue;
-      }
+      if (!in) continue;
       const double e[3] = {q[0] - j.x0, q[1] - j.y0, q[2] - j.z0};
-      const int c0 = std::min(int(e[0] * j.k0), 59), c1 = std::min(int(e[1] * j.k1), 59),
-                c2 = std::min(int(e[2] * j.k2), 59);
-      ASSERT_EQ(want.q0[i], (59 - c0) * 60 + c1);
-      ASSERT_EQ(want.q1[i], (59 - c2) * 60 + c1);
-      ASSERT_EQ(want.q2[i], (59 - c2) * 60 + c0);
+      const int c[3] = {std::min(int(e[0] * j.k0), 59), std::min(int(e[1] * j.k1), 59),
+                        std::min(int(e[2] * j.k2), 59)};
+      const int cell[3] = {(59 - c[0]) * 60 + c[1], (59 - c[2]) * 60 + c[1],
+                           (59 - c[2]) * 60 + c[0]};
       const double v[3] = {e[2] * j.iu2, e[0] * j.iu0, e[1] * j.iu1};
-      const uint64_t* a[3] = {&want.a0[i], &want.a1[i], &want.a2[i]};
       for (int p = 0; p < 3; ++p)
-        ASSERT_EQ(*a[p], j.unit + static_cast<uint64_t>(std::nearbyint(v[p] * j.scale))) << p;
+        def[p][cell[p]] += j.unit + static_cast<uint64_t>(std::nearbyint(v[p] * j.scale));
+      for (int a = 0; a < 3; ++a) {
+        def_range[2 * a] = std::min(def_range[2 * a], c[a]);
+        def_range[2 * a + 1] = std::max(def_range[2 * a + 1], c[a]);
+      }
+      ++def_range[6];
     }
-    EXPECT_EQ(want.range[6], inside);
-    if (n > 100) EXPECT_GT(inside, 0);
+    if (n > 100) EXPECT_GT(def_range[6], 0);
+    if (n > 10000) EXPECT_GT(kept, 3 * grasp_detail::kJitterBlock) << "several blocks";
+    Buffers want;
+    ref.jitter(j, want.out());
+    EXPECT_EQ(std::vector<int32_t>(want.range, want.range + 7),
+              std::vector<int32_t>(def_range, def_range + 7));
+    for (int p = 0; p < 3; ++p) EXPECT_EQ(want.acc[p], def[p]) << "projection " << p;
     for (Isa isa : simd_isas()) {
-      Buffers got(kept);
+      Buffers got;
       grasp_detail::occlusion_kernels(isa).jitter(j, got.out());
       EXPECT_EQ(std::vector<int32_t>(got.range, got.range + 7),
                 std::vector<int32_t>(want.range, want.range + 7));
-      EXPECT_EQ(got.q0, want.q0) << isa_name(isa);
-      EXPECT_EQ(got.q1, want.q1) << isa_name(isa);
-      EXPECT_EQ(got.q2, want.q2) << isa_name(isa);
-      EXPECT_EQ(got.a0, want.a0) << isa_name(isa);
-      EXPECT_EQ(got.a1, want.a1) << isa_name(isa);
-      EXPECT_EQ(got.a2, want.a2) << isa_name(isa);
+      for (int p = 0; p < 3; ++p)
+        EXPECT_EQ(got.acc[p], want.acc[p]) << isa_name(isa) << " projection " << p;
     }
   }
   // The plane: random packed counts and sums in a box with odd sizes.
