@@ -19,6 +19,7 @@
 
 #include "dome/encoders/grasp_image_detail.hpp"
 #include "dome/encoders/image_ops.hpp"
+#include "dome/encoders/point_scan_kernels.hpp"
 #include "dome/engine/error.hpp"
 
 namespace dome {
@@ -146,20 +147,59 @@ Setup make_setup(const Job& job, const HandFrame& f) {
 
 namespace {
 
-template <int NP, bool HEIGHT>
-inline void update_cells(Workspace& ws, const int cell[3], const double value[3], float d2,
-                         uint32_t index, uint32_t w, const uint32_t* input_index) {
-  for (int p = 0; p < NP; ++p) {
-    Projection& pr = ws.proj[p];
-    const int c = cell[p];
-    if (pr.count[c] == 0) pr.touched.push_back(c);
-    pr.count[c] += w;
-    if (HEIGHT) pr.hsum[c] += w * value[p];
-    // Farthest wins; at equal distance the later input point (PCL's order).
-    if (d2 > pr.best[c] || (d2 == pr.best[c] && input_index[index] > input_index[pr.win[c]])) {
-      pr.best[c] = d2;
-      pr.win[c] = index;
+// Per-cell accumulators of the projections (this file only; the occlusion
+// channels keep theirs in Projection). One 24-byte record per cell, so a
+// point's update touches one cache line per projection.
+struct CellAcc {
+  // (float bits of the squared distance) << 32 | input index: the largest
+  // key is the farthest point, at equal distance the later input point
+  // (PCL's order), in one unsigned comparison (squared distances are >= +0,
+  // and such floats order like their bits). Input indices of distinct points
+  // differ, so keys never tie.
+  uint64_t key;
+  uint32_t win;    // the winner's point index
+  uint32_t count;  // sum of weights; 0 = untouched
+  double hsum;     // sum of weight * value
+};
+
+struct Accum {
+  std::vector<CellAcc> cells[3];
+  std::vector<int> touched[3];  // each cell at most once
+  int ntouched[3] = {0, 0, 0};
+};
+
+// The calling thread's accumulators, all zero between candidates.
+Accum& thread_accum(int cells) {
+  thread_local Accum a;
+  if (static_cast<int>(a.cells[0].size()) != cells)
+    for (int p = 0; p < 3; ++p) {
+      a.cells[p].assign(cells, CellAcc{0, 0, 0, 0.0});
+      a.touched[p].assign(cells, 0);
+      a.ntouched[p] = 0;
     }
+  return a;
+}
+
+template <int NP, bool HEIGHT>
+inline void update_cells(Accum& A, const int cell[3], const double value[3], float d2,
+                         uint32_t index, uint32_t w, const uint32_t* input_index) {
+  uint32_t bits;
+  std::memcpy(&bits, &d2, sizeof bits);
+  const uint64_t key = static_cast<uint64_t>(bits) << 32 | input_index[index];
+  for (int p = 0; p < NP; ++p) {
+    const int c = cell[p];
+    CellAcc& a = A.cells[p][c];
+    const uint32_t count = a.count;
+    // Branch-free: record the cell, keep the larger key (an untouched cell
+    // has key 0 and count 0: any point wins, >= admits the key 0 itself).
+    A.touched[p][A.ntouched[p]] = c;
+    A.ntouched[p] += count == 0;
+    a.count = count + w;
+    if (HEIGHT) a.hsum += w * value[p];
+    const uint64_t old = a.key;
+    const bool better = key >= old;
+    a.key = better ? key : old;
+    a.win = better ? index : a.win;
   }
 }
 
@@ -172,7 +212,7 @@ inline void projection_cells(int S, int c0, int c1, int c2, int cell[3]) {
 
 // Exact path: GPD's double arithmetic for a point inside the cuboid.
 template <int NP, bool HEIGHT>
-inline void add_point(const Setup& st, Workspace& ws, double hx, double hy, double hz, float d2,
+inline void add_point(const Setup& st, Accum& A, double hx, double hy, double hz, float d2,
                       uint32_t index, uint32_t w, const uint32_t* input_index) {
   const int S = st.size;
   const double e0 = hx - st.x0, e1 = hy - st.y0, e2 = hz - st.z0;
@@ -182,7 +222,7 @@ inline void add_point(const Setup& st, Workspace& ws, double hx, double hy, doub
   int cell[3];
   projection_cells(S, c0, c1, c2, cell);
   const double value[3] = {e2 * st.iu2, e0 * st.iu0, e1 * st.iu1};
-  update_cells<NP, HEIGHT>(ws, cell, value, d2, index, w, input_index);
+  update_cells<NP, HEIGHT>(A, cell, value, d2, index, w, input_index);
 }
 
 // Float constants of the fast path (float hand coordinates have errors below
@@ -214,7 +254,7 @@ struct FastSetup {
 
 // Fills the padded planes from the touched cells, dilates into the output,
 // scales, and resets the cells it used.
-void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, float* out,
+void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A, int p, float* out,
                        bool zero) {
   const Layout& L = *job.layout;
   const int S = st.size, P = S + 2, pixels = S * S;
@@ -222,7 +262,9 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
   float* np[3] = {ws.planes.data(), ws.planes.data() + plane, ws.planes.data() + 2 * plane};
   float* hp = ws.planes.data() + 3 * plane;
   float* sp = ws.planes.data() + 4 * plane;
-  Projection& pr = ws.proj[p];
+  CellAcc* acc = A.cells[p].data();
+  const int* touched = A.touched[p].data();
+  const int ntouched = A.ntouched[p];
   const EncoderCloud& cloud = *job.cloud;
   const int* pad_of = ws.pad_of.data();
   auto channel = [&](int ch) { return out + static_cast<size_t>(ch) * pixels; };
@@ -230,8 +272,10 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
   if (!zero) {
     image_ops::Box box{S, -1, S, -1};
     float nmax = 0, hmax = 0;
-    for (int cell : pr.touched) {
-      const uint32_t i = pr.win[cell];
+    for (int t = 0; t < ntouched; ++t) {
+      const int cell = touched[t];
+      const CellAcc& a = acc[cell];
+      const uint32_t i = a.win;
       const double n[3] = {cloud.nx()[i], cloud.ny()[i], cloud.nz()[i]};
       const int r = ws.row_of[cell], c = ws.col_of[cell];
       box.r0 = std::min(box.r0, r);
@@ -246,7 +290,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
         nmax = std::max(nmax, m);
       }
       if (L.height) {
-        const float h = 1.f - static_cast<float>(pr.hsum[cell] / pr.count[cell]);
+        const float h = 1.f - static_cast<float>(a.hsum / a.count);
         hp[q] = h;
         hmax = std::max(hmax, h);
       }
@@ -262,15 +306,38 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, int p, fl
     }
     if (L.shadow) finish_occlusion(job, st, ws, p, sp, channel(L.shadow_ch[p]), false);
   }
-  for (int cell : pr.touched) {
+  for (int t = 0; t < ntouched; ++t) {
+    const int cell = touched[t];
     const int q = pad_of[cell];
     np[0][q] = np[1][q] = np[2][q] = hp[q] = 0.f;
-    pr.best[cell] = -1.f;
-    pr.count[cell] = 0;
-    pr.hsum[cell] = 0.0;
+    acc[cell] = CellAcc{0, 0, 0, 0.0};
   }
-  pr.touched.clear();
+  A.ntouched[p] = 0;
   if (zero && L.shadow) finish_occlusion(job, st, ws, p, sp, nullptr, true);
+}
+
+// Event buffers of the point scan, per thread (kScanChunk points a call).
+constexpr uint32_t kScanChunk = 256;
+
+ScanEvents thread_scan_events() {
+  struct Buffers {
+    std::vector<uint32_t> index;
+    std::vector<uint8_t> kind;
+    std::vector<float> d2, h[3];
+    std::vector<int32_t> c[3];
+    Buffers() : index(kScanChunk), kind(kScanChunk), d2(kScanChunk) {
+      for (int k = 0; k < 3; ++k) {
+        h[k].resize(kScanChunk);
+        c[k].resize(kScanChunk);
+      }
+    }
+  };
+  thread_local Buffers b;
+  return ScanEvents{b.index.data(),
+                    b.kind.data(),
+                    b.d2.data(),
+                    {b.c[0].data(), b.c[1].data(), b.c[2].data()},
+                    {b.h[0].data(), b.h[1].data(), b.h[2].data()}};
 }
 
 template <int NP, bool HEIGHT, bool SHADOW>
@@ -278,6 +345,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
                 size_t& points, size_t& occluded) {
   const EncoderCloud& cloud = *job.cloud;
   const Setup st = make_setup(job, f);
+  Accum& A = thread_accum(st.size * st.size);
   Eigen::Vector3d lo, hi;
   if (SHADOW) {
     // The whole neighbourhood: its centroid sets the occlusion direction and
@@ -308,7 +376,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
     in_closing += st.in_closing(hx, hy, hz);
     if (!st.in_cuboid(hx, hy, hz)) return;
     in_cuboid += W[i];
-    add_point<NP, HEIGHT>(st, ws, hx, hy, hz, d2, i, W[i], cloud.input_index());
+    add_point<NP, HEIGHT>(st, A, hx, hy, hz, d2, i, W[i], cloud.input_index());
   };
   // A float pre-filter, four points at a time (SSE2), passes every point
   // within 10 um of the union of the cuboid and the closing region; float
@@ -411,7 +479,9 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
       }
       const int m_near = _mm_movemask_ps(near) & mb;
       const int m_inside = _mm_movemask_ps(inside) & mb & ~m_near;
-      in_closing += __builtin_popcount(_mm_movemask_ps(closing) & mb & ~m_near);
+      // A table, not __builtin_popcount (a libgcc call on baseline x86-64).
+      static constexpr uint8_t kBits4[16] = {0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+      in_closing += kBits4[_mm_movemask_ps(closing) & mb & ~m_near];
       for (int mm = m_near; mm; mm &= mm - 1) exact(i + __builtin_ctz(mm), d2s[__builtin_ctz(mm)]);
       if (!m_inside) continue;
       alignas(16) int32_t cs[3][4];
@@ -433,7 +503,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
           pv[2] = double(hs[1][l]) * st.iu1;
         }
         in_cuboid += W[i + l];
-        update_cells<NP, HEIGHT>(ws, cell, pv, d2s[l], i + l, W[i + l], cloud.input_index());
+        update_cells<NP, HEIGHT>(A, cell, pv, d2s[l], i + l, W[i + l], cloud.input_index());
       }
     }
     for (; i < end; ++i) scalar(i);
@@ -441,8 +511,62 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   if (SHADOW) {
     cloud.for_each_span(lo, hi, span);
   } else {
+    // The same pre-filter and fast path as `span`, in the widest vectors of
+    // the CPU (point_scan_kernels: the same events in the same order), then
+    // the accumulation here.
+    ScanSetup ss;
+    ss.x = X;
+    ss.y = Y;
+    ss.z = Z;
+    for (int k = 0; k < 3; ++k) {
+      ss.s[k] = st.sf[k];
+      for (int j = 0; j < 3; ++j) ss.R[k][j] = static_cast<float>(st.R[k][j]);
+      ss.blo[k] = static_cast<float>(blo[k]);
+      ss.bhi[k] = static_cast<float>(bhi[k]);
+      ss.lo[k] = fs.lo[k];
+      ss.hi[k] = fs.hi[k];
+      ss.clo[k] = fs.clo[k];
+      ss.chi[k] = fs.chi[k];
+      ss.k[k] = fs.k[k];
+    }
+    ss.r2 = st.radius2;
+    ss.cell_axes = NP == 3 ? 3 : 2;
+    static const PointScanKernels& kern = point_scan_kernels();
+    ScanEvents ev = thread_scan_events();
+    uint64_t fast_closing = 0;
+    const uint32_t* input_index = cloud.input_index();
+    auto scan_span = [&](uint32_t begin, uint32_t end) {
+      // The last n % 4 points took the exact path in the original loop; that
+      // only changes bits through the height values (the fast cells and
+      // closing tests are exact), so without heights they take the fast one.
+      const uint32_t tail = HEIGHT ? begin + ((end - begin) & ~3u) : end;
+      for (uint32_t c = begin; c < end; c += kScanChunk) {
+        const uint32_t ce = std::min<uint32_t>(end, c + kScanChunk);
+        const int n = kern.scan(ss, c, ce, tail, ev, fast_closing);
+        for (int e = 0; e < n; ++e) {
+          const uint32_t j = ev.index[e];
+          if (ev.kind[e] == kScanExact) {
+            exact(j, ev.d2[e]);
+            continue;
+          }
+          const int c0 = std::min(ev.c[0][e], S - 1), c1 = std::min(ev.c[1][e], S - 1);
+          const int c2 = NP == 3 ? std::min(ev.c[2][e], S - 1) : 0;
+          int cell[3];
+          projection_cells(S, c0, c1, c2, cell);
+          double pv[3] = {0, 0, 0};
+          if (HEIGHT) {
+            pv[0] = double(ev.h[2][e]) * st.iu2;
+            pv[1] = double(ev.h[0][e]) * st.iu0;
+            pv[2] = double(ev.h[1][e]) * st.iu1;
+          }
+          in_cuboid += W[j];
+          update_cells<NP, HEIGHT>(A, cell, pv, ev.d2[e], j, W[j], input_index);
+        }
+      }
+    };
     // Only grid cells that can meet the (grown) cuboid/closing box.
-    cloud.for_each_span_in_box(st.R, st.s, blo, bhi, lo, hi, span);
+    cloud.for_each_span_in_box(st.R, st.s, blo, bhi, lo, hi, scan_span);
+    in_closing += fast_closing;
   }
   empty = in_closing == 0;
   points += in_cuboid;
@@ -450,7 +574,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
     const double centroid[3] = {csum[0] / cw, csum[1] / cw, csum[2] / cw};
     occluded += add_occlusion(job, st, ws, centroid);
   }
-  for (int p = 0; p < NP; ++p) finish_projection(job, st, ws, p, out, empty);
+  for (int p = 0; p < NP; ++p) finish_projection(job, st, ws, A, p, out, empty);
   if (empty)
     std::memset(out, 0,
                 sizeof(float) * static_cast<size_t>(st.size) * st.size * job.layout->channels);

@@ -1,0 +1,14 @@
+// The AVX-512 build of the point-scan kernel (point_scan_kernels.inc).
+// Fused multiply-add contraction is off: every path gives the same events.
+#include <immintrin.h>
+
+#include <cstdint>
+
+#include "dome/encoders/point_scan_kernels.hpp"
+
+namespace dome::grasp_detail::point_scan_avx512 {
+
+#pragma GCC optimize("fp-contract=off")
+#include "point_scan_kernels.inc"
+
+}  // namespace dome::grasp_detail::point_scan_avx512
