@@ -274,7 +274,8 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
     float nmax = 0, hmax = 0;
     for (int t = 0; t < ntouched; ++t) {
       const int cell = touched[t];
-      const CellAcc& a = acc[cell];
+      const CellAcc a = acc[cell];
+      acc[cell] = CellAcc{0, 0, 0, 0.0};  // reset while its line is at hand
       const uint32_t i = a.win;
       const double n[3] = {cloud.nx()[i], cloud.ny()[i], cloud.nz()[i]};
       const int r = ws.row_of[cell], c = ws.col_of[cell];
@@ -310,14 +311,16 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
     const int cell = touched[t];
     const int q = pad_of[cell];
     np[0][q] = np[1][q] = np[2][q] = hp[q] = 0.f;
-    acc[cell] = CellAcc{0, 0, 0, 0.0};
+    if (zero) acc[cell] = CellAcc{0, 0, 0, 0.0};
   }
   A.ntouched[p] = 0;
   if (zero && L.shadow) finish_occlusion(job, st, ws, p, sp, nullptr, true);
 }
 
-// Event buffers of the point scan, per thread (kScanChunk points a call).
-constexpr uint32_t kScanChunk = 256;
+// Event buffers of the point scan, per thread (kScanChunk points, at most
+// kScanRanges ranges a call).
+constexpr uint32_t kScanChunk = 1024;
+constexpr int kScanRanges = 256;
 
 ScanEvents thread_scan_events() {
   struct Buffers {
@@ -535,37 +538,55 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
     ScanEvents ev = thread_scan_events();
     uint64_t fast_closing = 0;
     const uint32_t* input_index = cloud.input_index();
+    // Ranges are collected and scanned kScanChunk points at a time.
+    ScanRange ranges[kScanRanges];
+    int nranges = 0;
+    uint32_t queued = 0;
+    auto flush = [&]() {
+      const int n = kern.scan(ss, ranges, nranges, ev, fast_closing);
+      nranges = 0;
+      queued = 0;
+      for (int e = 0; e < n; ++e) {
+        const uint32_t j = ev.index[e];
+        if (ev.kind[e] == kScanExact) {
+          exact(j, ev.d2[e]);
+          continue;
+        }
+        const int c0 = std::min(ev.c[0][e], S - 1), c1 = std::min(ev.c[1][e], S - 1);
+        const int c2 = NP == 3 ? std::min(ev.c[2][e], S - 1) : 0;
+        int cell[3];
+        projection_cells(S, c0, c1, c2, cell);
+        double pv[3] = {0, 0, 0};
+        if (HEIGHT) {
+          pv[0] = double(ev.h[2][e]) * st.iu2;
+          pv[1] = double(ev.h[0][e]) * st.iu0;
+          pv[2] = double(ev.h[1][e]) * st.iu1;
+        }
+        in_cuboid += W[j];
+        update_cells<NP, HEIGHT>(A, cell, pv, ev.d2[e], j, W[j], input_index);
+      }
+    };
     auto scan_span = [&](uint32_t begin, uint32_t end) {
       // The last n % 4 points took the exact path in the original loop; that
       // only changes bits through the height values (the fast cells and
       // closing tests are exact), so without heights they take the fast one.
       const uint32_t tail = HEIGHT ? begin + ((end - begin) & ~3u) : end;
-      for (uint32_t c = begin; c < end; c += kScanChunk) {
-        const uint32_t ce = std::min<uint32_t>(end, c + kScanChunk);
-        const int n = kern.scan(ss, c, ce, tail, ev, fast_closing);
-        for (int e = 0; e < n; ++e) {
-          const uint32_t j = ev.index[e];
-          if (ev.kind[e] == kScanExact) {
-            exact(j, ev.d2[e]);
-            continue;
-          }
-          const int c0 = std::min(ev.c[0][e], S - 1), c1 = std::min(ev.c[1][e], S - 1);
-          const int c2 = NP == 3 ? std::min(ev.c[2][e], S - 1) : 0;
-          int cell[3];
-          projection_cells(S, c0, c1, c2, cell);
-          double pv[3] = {0, 0, 0};
-          if (HEIGHT) {
-            pv[0] = double(ev.h[2][e]) * st.iu2;
-            pv[1] = double(ev.h[0][e]) * st.iu0;
-            pv[2] = double(ev.h[1][e]) * st.iu1;
-          }
-          in_cuboid += W[j];
-          update_cells<NP, HEIGHT>(A, cell, pv, ev.d2[e], j, W[j], input_index);
+      for (uint32_t c = begin; c < end;) {
+        // Pieces start at multiples of four from the span's start.
+        const uint32_t room = (kScanChunk - queued) & ~3u;
+        if (room == 0 || nranges == kScanRanges) {
+          flush();
+          continue;
         }
+        const uint32_t ce = std::min<uint32_t>(end, c + room);
+        ranges[nranges++] = ScanRange{c, ce, tail};
+        queued += ce - c;
+        c = ce;
       }
     };
     // Only grid cells that can meet the (grown) cuboid/closing box.
     cloud.for_each_span_in_box(st.R, st.s, blo, bhi, lo, hi, scan_span);
+    if (nranges) flush();
     in_closing += fast_closing;
   }
   empty = in_closing == 0;

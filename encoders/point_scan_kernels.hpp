@@ -51,14 +51,20 @@ struct ScanEvents {
   float* h[3];    // hand coordinate minus the cuboid's low face (Fast)
 };
 
+// Points [begin, end) of a span whose groups of four start at `begin` and
+// whose points from `tail` on are the span's remainder (tail = span start +
+// 4 * floor(n / 4) for the span's n points; a span may be given as several
+// ranges split at multiples of four from its start, each with the span's tail).
+struct ScanRange {
+  uint32_t begin, end, tail;
+};
+
 struct PointScanKernels {
-  // Points [begin, end) of one span whose groups of four start at
-  // `group_start` (the span's first point) and whose last (end - tail) points
-  // are the span's remainder (tail = group_start + 4 * floor(n / 4) for the
-  // span's n points; begin and end lie on group boundaries or at tail/end).
-  // Writes the events from `out` on; returns their number, and adds to
-  // `closing` the Fast points inside the closing region.
-  int (*scan)(const ScanSetup& s, uint32_t begin, uint32_t end, uint32_t tail, ScanEvents out,
+  // The ranges in order (one call per candidate and buffer-full: the
+  // constants are set up once). Writes the events from `out` on (capacity:
+  // the ranges' total length); returns their number, and adds to `closing`
+  // the Fast points inside the closing region.
+  int (*scan)(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents out,
               uint64_t& closing);
 };
 

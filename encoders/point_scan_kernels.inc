@@ -102,7 +102,7 @@ inline unsigned pop16(unsigned x) {
 
 inline int lowest(unsigned m) { return __builtin_ctz(m); }
 
-int scan(const ScanSetup& s, uint32_t begin, uint32_t end, uint32_t tail, ScanEvents out,
+int scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents out,
          uint64_t& closing) {
   vf r[3][3], blo[3], bhi[3], flo[3], fhi[3], fclo[3], fchi[3], fk[3];
   for (int k = 0; k < 3; ++k) {
@@ -120,93 +120,97 @@ int scan(const ScanSetup& s, uint32_t begin, uint32_t end, uint32_t tail, ScanEv
   const int axes = s.cell_axes;
   int n = 0;
   uint64_t close = 0;
-  for (uint32_t i = begin; i < end; i += kLanes) {
-    const int lanes = end - i < static_cast<uint32_t>(kLanes) ? static_cast<int>(end - i) : kLanes;
-    const unsigned valid = (1u << lanes) - 1;
-    vf px, py, pz;
-    if (lanes == kLanes) {
-      px = vload(s.x + i);
-      py = vload(s.y + i);
-      pz = vload(s.z + i);
-    } else {
-      px = vload_n(s.x + i, lanes);
-      py = vload_n(s.y + i, lanes);
-      pz = vload_n(s.z + i, lanes);
-    }
-    const vf dx = vsub(px, sx), dy = vsub(py, sy), dz = vsub(pz, sz);
-    const vf d2 = vadd(vadd(vmul(dx, dx), vmul(dy, dy)), vmul(dz, dz));
-    const unsigned mr = bits(lt(d2, r2)) & valid;
-    if (!mr) continue;
-    vf hv[3];
-    vm in_b = lt(d2, r2);
-    for (int k = 0; k < 3; ++k) {
-      hv[k] = vadd(vadd(vmul(r[k][0], dx), vmul(r[k][1], dy)), vmul(r[k][2], dz));
-      in_b = m_and(in_b, m_and(gt(hv[k], blo[k]), lt(hv[k], bhi[k])));
-    }
-    const unsigned mb = bits(in_b) & valid;
-    if (!mb) continue;
-    // Faces and cell borders decided in float where rounding cannot matter;
-    // the other lanes take the exact path.
-    vm near = m_none(), inside = in_b, closing_box = in_b;
-    vi cells[3] = {cvtt(zero), cvtt(zero), cvtt(zero)};
-    for (int k = 0; k < 3; ++k) {
-      const vf a = vsub(hv[k], flo[k]), b = vsub(fhi[k], hv[k]);
-      const vf ca = vsub(hv[k], fclo[k]), cb = vsub(fchi[k], hv[k]);
-      near = m_or(near, m_or(m_or(lt(vabs(a), fm), lt(vabs(b), fm)),
-                             m_or(lt(vabs(ca), fm), lt(vabs(cb), fm))));
-      inside = m_and(inside, m_and(gt(a, zero), gt(b, zero)));
-      closing_box = m_and(closing_box, m_and(gt(ca, zero), gt(cb, zero)));
-      if (k < axes) {
-        const vf f = vmul(a, fk[k]);
-        cells[k] = cvtt(f);
-        const vf fr = vsub(f, cvt(cells[k]));
-        near = m_or(near, m_and(inside, m_or(lt(fr, ffm), gt(fr, ffm1))));
+  for (int q = 0; q < nranges; ++q) {
+    const uint32_t begin = ranges[q].begin, end = ranges[q].end, tail = ranges[q].tail;
+    for (uint32_t i = begin; i < end; i += kLanes) {
+      const int lanes =
+          end - i < static_cast<uint32_t>(kLanes) ? static_cast<int>(end - i) : kLanes;
+      const unsigned valid = (1u << lanes) - 1;
+      vf px, py, pz;
+      if (lanes == kLanes) {
+        px = vload(s.x + i);
+        py = vload(s.y + i);
+        pz = vload(s.z + i);
+      } else {
+        px = vload_n(s.x + i, lanes);
+        py = vload_n(s.y + i, lanes);
+        pz = vload_n(s.z + i, lanes);
       }
-      hv[k] = a;  // the height values of Fast events
-    }
-    // Lanes of the span's remainder (the original loop's scalar tail) take
-    // the exact path, after every group of four.
-    const unsigned tails =
-        i + lanes > tail ? (valid & ~((1u << (tail > i ? tail - i : 0)) - 1)) : 0u;
-    const unsigned m_tail = mb & tails;
-    const unsigned m_near = bits(near) & mb & ~tails;
-    const unsigned m_inside = bits(inside) & mb & ~m_near & ~tails;
-    close += pop16(bits(closing_box) & mb & ~m_near & ~tails);
-    if (!(m_near | m_inside | m_tail)) continue;
-    alignas(64) float d2s[kLanes], hs[3][kLanes];
-    alignas(64) int32_t cs[3][kLanes];
-    vstore(d2s, d2);
-    for (int k = 0; k < 3; ++k) {
-      vstore(hs[k], hv[k]);
-      if (k < axes) istore(cs[k], cells[k]);
-    }
-    auto fast = [&](int l) {
-      out.index[n] = i + l;
-      out.kind[n] = kScanFast;
-      out.d2[n] = d2s[l];
+      const vf dx = vsub(px, sx), dy = vsub(py, sy), dz = vsub(pz, sz);
+      const vf d2 = vadd(vadd(vmul(dx, dx), vmul(dy, dy)), vmul(dz, dz));
+      const unsigned mr = bits(lt(d2, r2)) & valid;
+      if (!mr) continue;
+      vf hv[3];
+      vm in_b = lt(d2, r2);
       for (int k = 0; k < 3; ++k) {
-        out.c[k][n] = k < axes ? cs[k][l] : 0;
-        out.h[k][n] = hs[k][l];
+        hv[k] = vadd(vadd(vmul(r[k][0], dx), vmul(r[k][1], dy)), vmul(r[k][2], dz));
+        in_b = m_and(in_b, m_and(gt(hv[k], blo[k]), lt(hv[k], bhi[k])));
       }
-      ++n;
-    };
-    auto exact = [&](int l) {
-      out.index[n] = i + l;
-      out.kind[n] = kScanExact;
-      out.d2[n] = d2s[l];
-      ++n;
-    };
-    if (!m_near) {
-      for (unsigned m = m_inside; m; m &= m - 1) fast(lowest(m));
-    } else {
-      // Per group of four: its exact points first (the original order).
-      for (int g = 0; g < kLanes; g += 4) {
-        const unsigned gm = 0xfu << g;
-        for (unsigned m = m_near & gm; m; m &= m - 1) exact(lowest(m));
-        for (unsigned m = m_inside & gm; m; m &= m - 1) fast(lowest(m));
+      const unsigned mb = bits(in_b) & valid;
+      if (!mb) continue;
+      // Faces and cell borders decided in float where rounding cannot matter;
+      // the other lanes take the exact path.
+      vm near = m_none(), inside = in_b, closing_box = in_b;
+      vi cells[3] = {cvtt(zero), cvtt(zero), cvtt(zero)};
+      for (int k = 0; k < 3; ++k) {
+        const vf a = vsub(hv[k], flo[k]), b = vsub(fhi[k], hv[k]);
+        const vf ca = vsub(hv[k], fclo[k]), cb = vsub(fchi[k], hv[k]);
+        near = m_or(near, m_or(m_or(lt(vabs(a), fm), lt(vabs(b), fm)),
+                               m_or(lt(vabs(ca), fm), lt(vabs(cb), fm))));
+        inside = m_and(inside, m_and(gt(a, zero), gt(b, zero)));
+        closing_box = m_and(closing_box, m_and(gt(ca, zero), gt(cb, zero)));
+        if (k < axes) {
+          const vf f = vmul(a, fk[k]);
+          cells[k] = cvtt(f);
+          const vf fr = vsub(f, cvt(cells[k]));
+          near = m_or(near, m_and(inside, m_or(lt(fr, ffm), gt(fr, ffm1))));
+        }
+        hv[k] = a;  // the height values of Fast events
       }
+      // Lanes of the span's remainder (the original loop's scalar tail) take
+      // the exact path, after every group of four.
+      const unsigned tails =
+          i + lanes > tail ? (valid & ~((1u << (tail > i ? tail - i : 0)) - 1)) : 0u;
+      const unsigned m_tail = mb & tails;
+      const unsigned m_near = bits(near) & mb & ~tails;
+      const unsigned m_inside = bits(inside) & mb & ~m_near & ~tails;
+      close += pop16(bits(closing_box) & mb & ~m_near & ~tails);
+      if (!(m_near | m_inside | m_tail)) continue;
+      alignas(64) float d2s[kLanes], hs[3][kLanes];
+      alignas(64) int32_t cs[3][kLanes];
+      vstore(d2s, d2);
+      for (int k = 0; k < 3; ++k) {
+        vstore(hs[k], hv[k]);
+        if (k < axes) istore(cs[k], cells[k]);
+      }
+      auto fast = [&](int l) {
+        out.index[n] = i + l;
+        out.kind[n] = kScanFast;
+        out.d2[n] = d2s[l];
+        for (int k = 0; k < 3; ++k) {
+          out.c[k][n] = k < axes ? cs[k][l] : 0;
+          out.h[k][n] = hs[k][l];
+        }
+        ++n;
+      };
+      auto exact = [&](int l) {
+        out.index[n] = i + l;
+        out.kind[n] = kScanExact;
+        out.d2[n] = d2s[l];
+        ++n;
+      };
+      if (!m_near) {
+        for (unsigned m = m_inside; m; m &= m - 1) fast(lowest(m));
+      } else {
+        // Per group of four: its exact points first (the original order).
+        for (int g = 0; g < kLanes; g += 4) {
+          const unsigned gm = 0xfu << g;
+          for (unsigned m = m_near & gm; m; m &= m - 1) exact(lowest(m));
+          for (unsigned m = m_inside & gm; m; m &= m - 1) fast(lowest(m));
+        }
+      }
+      for (unsigned m = m_tail; m; m &= m - 1) exact(lowest(m));
     }
-    for (unsigned m = m_tail; m; m &= m - 1) exact(lowest(m));
   }
   closing += close;
   return n;

@@ -184,18 +184,19 @@ TEST(PointScanKernels, SameEventsAsTheScalarModelOnEveryIsa) {
         std::vector<int32_t> c0(cap), c1(cap), c2(cap);
         std::vector<Event> got;
         uint64_t closing = 0;
-        for (auto [b, e] : {std::pair<uint32_t, uint32_t>{begin, split}, {split, end}}) {
-          if (b >= e) continue;
-          const ScanEvents out{index.data(),
-                               kind.data(),
-                               d2.data(),
-                               {c0.data(), c1.data(), c2.data()},
-                               {h0.data(), h1.data(), h2.data()}};
-          const int n = kern.scan(s, b, e, tail, out, closing);
-          for (int j = 0; j < n; ++j)
-            got.push_back(
-                Event{index[j], kind[j], d2[j], {c0[j], c1[j], c2[j]}, {h0[j], h1[j], h2[j]}});
-        }
+        // The span as one or two ranges of one call (split at a multiple of four).
+        std::vector<grasp_detail::ScanRange> ranges;
+        for (auto [b, e] : {std::pair<uint32_t, uint32_t>{begin, split}, {split, end}})
+          if (b < e) ranges.push_back({b, e, tail});
+        const ScanEvents out{index.data(),
+                             kind.data(),
+                             d2.data(),
+                             {c0.data(), c1.data(), c2.data()},
+                             {h0.data(), h1.data(), h2.data()}};
+        const int n = kern.scan(s, ranges.data(), static_cast<int>(ranges.size()), out, closing);
+        for (int j = 0; j < n; ++j)
+          got.push_back(
+              Event{index[j], kind[j], d2[j], {c0[j], c1[j], c2[j]}, {h0[j], h1[j], h2[j]}});
         ASSERT_EQ(got.size(), want.size()) << isa_name(isa) << " trial " << trial;
         for (size_t j = 0; j < got.size(); ++j)
           ASSERT_TRUE(got[j] == want[j]) << isa_name(isa) << " trial " << trial << " event " << j
