@@ -328,10 +328,10 @@ ScanEvents thread_scan_events() {
     std::vector<uint8_t> kind;
     std::vector<float> d2, h[3];
     std::vector<int32_t> c[3];
-    Buffers() : index(kScanChunk), kind(kScanChunk), d2(kScanChunk) {
+    Buffers() : index(kScanChunk + 16), kind(kScanChunk + 16), d2(kScanChunk + 16) {
       for (int k = 0; k < 3; ++k) {
-        h[k].resize(kScanChunk);
-        c[k].resize(kScanChunk);
+        h[k].resize(kScanChunk + 16);
+        c[k].resize(kScanChunk + 16);
       }
     }
   };

@@ -42,7 +42,8 @@ struct ScanSetup {
 
 enum ScanKind : uint8_t { kScanFast = 0, kScanExact = 1 };
 
-// Events, one array per field; capacity: the range's length.
+// Events, one array per field; capacity: the ranges' total length + 16
+// (whole-vector stores may write up to 16 entries past the last event).
 struct ScanEvents {
   uint32_t* index;
   uint8_t* kind;
@@ -62,7 +63,7 @@ struct ScanRange {
 struct PointScanKernels {
   // The ranges in order (one call per candidate and buffer-full: the
   // constants are set up once). Writes the events from `out` on (capacity:
-  // the ranges' total length); returns their number, and adds to `closing`
+  // see ScanEvents); returns their number, and adds to `closing`
   // the Fast points inside the closing region.
   int (*scan)(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents out,
               uint64_t& closing);

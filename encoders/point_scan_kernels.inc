@@ -200,7 +200,23 @@ int scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents ou
         ++n;
       };
       if (!m_near) {
+#if defined(__AVX512F__)
+        // Compressed whole-vector stores (up to 16 lanes past the events).
+        const __mmask16 k = static_cast<__mmask16>(m_inside);
+        const vi lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        _mm512_storeu_si512(out.index + n, _mm512_maskz_compress_epi32(
+                                               k, _mm512_add_epi32(lane, _mm512_set1_epi32(i))));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(out.kind + n), _mm_setzero_si128());
+        _mm512_storeu_ps(out.d2 + n, _mm512_maskz_compress_ps(k, d2));
+        for (int a = 0; a < 3; ++a) {
+          _mm512_storeu_ps(out.h[a] + n, _mm512_maskz_compress_ps(k, hv[a]));
+          _mm512_storeu_si512(out.c[a] + n, a < axes ? _mm512_maskz_compress_epi32(k, cells[a])
+                                                     : _mm512_setzero_si512());
+        }
+        n += static_cast<int>(pop16(m_inside));
+#else
         for (unsigned m = m_inside; m; m &= m - 1) fast(lowest(m));
+#endif
       } else {
         // Per group of four: its exact points first (the original order).
         for (int g = 0; g < kLanes; g += 4) {
