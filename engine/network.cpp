@@ -1,6 +1,7 @@
 #include "dome/engine/network.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 
 #include "dome/engine/error.hpp"
@@ -25,7 +26,9 @@ struct ImageStep {
   bool pool2 = false;
   bool fast = false;  // SIMD flat kernel
   bool bf16 = false;  // ... with bf16 operands (NetworkOptions::bf16)
+  bool wino = false;  // Winograd F(4x4, 5x5) instead (bias, ReLU, pool inside)
   Tensor weight, bias, packed;
+  simd::WinoGeom wgeom{};
   std::vector<uint32_t> packed_bf16;
   simd::ConvGeom geom{};
   // Pool
@@ -57,6 +60,7 @@ struct Network::Plan {
   size_t act_scratch = 0;   // per-thread ping-pong activation buffers
   size_t pair_scratch = 0;  // per-thread bf16 pair planes
   bool bf16 = false;
+  bool wino = false;
   int outputs = 0;
 };
 
@@ -107,6 +111,22 @@ void pack_conv(ImageStep& s, const simd::KernelSet& ks) {
             s.weight[(static_cast<size_t>(o) * g.C + c) * K * K + t];
 }
 
+// Auto: Winograd where its fixed costs (transforms, output channels padded to
+// the gemm panel) are small against the 6.25x fewer multiplies: 5x5 with
+// >= 16 input and >= 32 output channels (conv2 of LeNet-C and PSN-196;
+// measured in docs/engine.md). conv1 of LeNet-15 (15 -> 20) does not pay.
+bool use_winograd(const LayerDesc& l, int C, ConvAlgo algo) {
+  if (l.kernel != 5 || l.stride != 1 || l.pad != 0) return false;
+  if (algo == ConvAlgo::Winograd) return true;
+  return algo == ConvAlgo::Auto && C >= 16 && l.out >= 32;
+}
+
+void pack_winograd(ImageStep& s, const simd::KernelSet& ks) {
+  s.wgeom = simd::wino_geom(s.in[0], s.in[1], s.in[2], s.layer.out, ks.gemm_nr, s.pool2, s.relu);
+  s.packed = Tensor({simd::kWinoXi * s.wgeom.panels, s.wgeom.C, ks.gemm_nr});
+  simd::wino_pack(s.weight.data(), s.wgeom, s.packed.data());
+}
+
 void pack_fc(BatchStep& s, const simd::KernelSet& ks) {
   const int NR = ks.gemm_nr;
   s.panels = (s.out + NR - 1) / NR;
@@ -125,7 +145,7 @@ void pack_fc(BatchStep& s, const simd::KernelSet& ks) {
 
 std::shared_ptr<Network::Plan> compile(const ModelDesc& model,
                                        const std::map<std::string, Tensor>& weights, Isa isa,
-                                       bool bf16) {
+                                       bool bf16, ConvAlgo algo) {
   bf16 = bf16 && isa == Isa::Avx512 && simd::bf16_supported();
   auto plan = std::make_shared<Network::Plan>();
   plan->model = model;
@@ -163,8 +183,15 @@ std::shared_ptr<Network::Plan> compile(const ModelDesc& model,
         out = shapes[i];
       }
       s.fast = plan->ks && unit && (l.kernel == 3 || l.kernel == 5);
-      if (s.fast) pack_conv(s, *plan->ks);
-      if (s.fast && bf16) {
+      s.wino = s.fast && use_winograd(l, cur[0], algo);
+      if (s.wino) {
+        pack_winograd(s, *plan->ks);
+        plan->wino = true;
+        plan->flat_scratch = std::max(plan->flat_scratch, simd::wino_scratch_floats(s.wgeom));
+      } else if (s.fast) {
+        pack_conv(s, *plan->ks);
+      }
+      if (s.fast && !s.wino && bf16) {
         s.bf16 = plan->bf16 = true;
         const int pairs = (s.geom.C + 1) / 2;
         s.packed_bf16.resize(static_cast<size_t>(s.geom.groups) * pairs * l.kernel * l.kernel *
@@ -179,7 +206,7 @@ std::shared_ptr<Network::Plan> compile(const ModelDesc& model,
       const size_t conv_out = elems({l.out, (cur[1] + 2 * l.pad - l.kernel) / l.stride + 1,
                                      (cur[2] + 2 * l.pad - l.kernel) / l.stride + 1});
       size_t flat = conv_out;
-      if (s.fast)
+      if (s.fast && !s.wino)
         flat = std::max(flat, static_cast<size_t>(s.geom.groups) * s.geom.Q * s.geom.cstride);
       plan->flat_scratch = std::max(plan->flat_scratch, flat);
     } else if (l.type == LayerType::MaxPool) {
@@ -250,9 +277,37 @@ struct Rows {
 
 }  // namespace
 
+const char* conv_algo_name(ConvAlgo algo) {
+  switch (algo) {
+    case ConvAlgo::Auto:
+      return "auto";
+    case ConvAlgo::Direct:
+      return "direct";
+    case ConvAlgo::Winograd:
+      return "winograd";
+  }
+  return "?";
+}
+
+ConvAlgo conv_algo_from_name(const std::string& name) {
+  for (ConvAlgo a : {ConvAlgo::Auto, ConvAlgo::Direct, ConvAlgo::Winograd})
+    if (name == conv_algo_name(a)) return a;
+  throw Error("convolution algorithm '" + name + "': expected auto, direct or winograd");
+}
+
+ConvAlgo conv_algo_from_env() {
+  const char* env = std::getenv("DOME_CONV");
+  if (!env || !*env) return ConvAlgo::Auto;
+  try {
+    return conv_algo_from_name(env);
+  } catch (const Error& e) {
+    throw Error(std::string("DOME_CONV: ") + e.what());
+  }
+}
+
 Network::Network(const ModelDesc& model, const std::map<std::string, Tensor>& weights,
                  const NetworkOptions& options)
-    : plan_(compile(model, weights, options.isa, options.bf16)),
+    : plan_(compile(model, weights, options.isa, options.bf16, options.conv)),
       ws_(std::make_unique<Workspace>()),
       pool_(std::make_unique<ThreadPool>(options.threads)) {}
 
@@ -267,6 +322,7 @@ Network::Network(const Network& other)
 const ModelDesc& Network::model() const { return plan_->model; }
 Isa Network::isa() const { return plan_->isa; }
 bool Network::bf16() const { return plan_->bf16; }
+bool Network::winograd() const { return plan_->wino; }
 int Network::threads() const { return pool_->size(); }
 void Network::set_threads(int threads) { pool_ = std::make_unique<ThreadPool>(threads); }
 Shape Network::input_shape() const { return plan_->model.input; }
@@ -326,7 +382,9 @@ void Network::run(const Tensor& input, Tensor& output) {
       switch (s.kind) {
         case ImageStep::Kind::Conv: {
           const LayerDesc& l = s.layer;
-          if (s.fast) {
+          if (s.wino) {
+            ks->conv_winograd(src, s.wgeom, s.packed.data(), s.bias.data(), flat, dst);
+          } else if (s.fast) {
             const simd::ConvGeom& g = s.geom;
             if (s.bf16) {
               uint32_t* pairs = ws.pairs[thread].data();

@@ -28,6 +28,18 @@
 
 namespace dome {
 
+// How the 5x5 stride-1 unpadded convolutions run on the SIMD paths: Auto
+// picks Winograd F(4x4, 5x5) where it pays (enough channels: conv2 of every
+// built-in model) and the direct kernel elsewhere; Direct and Winograd force
+// one (Winograd: every such convolution). The scalar path always runs the
+// reference kernel.
+enum class ConvAlgo { Auto, Direct, Winograd };
+const char* conv_algo_name(ConvAlgo algo);
+ConvAlgo conv_algo_from_name(const std::string& name);  // throws dome::Error
+// DOME_CONV=auto|direct|winograd if set (for A/B runs), else Auto. Read at
+// every call, so a program may change it between networks.
+ConvAlgo conv_algo_from_env();
+
 struct NetworkOptions {
   int threads = 0;         // <= 0: all hardware threads
   Isa isa = active_isa();  // which kernels to run
@@ -36,6 +48,8 @@ struct NetworkOptions {
   // rounding of fp32. Used only with isa = Avx512 on a CPU with avx512_bf16;
   // otherwise ignored (bf16() says which).
   bool bf16 = false;
+  // Winograd takes precedence over bf16 for the convolutions it runs.
+  ConvAlgo conv = conv_algo_from_env();
 };
 
 class Network {
@@ -55,7 +69,8 @@ class Network {
 
   const ModelDesc& model() const;
   Isa isa() const;
-  bool bf16() const;  // true if some convolution runs in bf16
+  bool bf16() const;      // true if some convolution runs in bf16
+  bool winograd() const;  // true if some convolution runs Winograd
   int threads() const;
   void set_threads(int threads);  // rebuilds the pool
   Shape input_shape() const;      // per image {C, H, W}

@@ -18,6 +18,8 @@ struct V {
   static T set1(float x) { return _mm256_set1_ps(x); }
   static T fma(T a, T b, T c) { return _mm256_fmadd_ps(a, b, c); }
   static T add(T a, T b) { return _mm256_add_ps(a, b); }
+  static T sub(T a, T b) { return _mm256_sub_ps(a, b); }
+  static T mul(T a, T b) { return _mm256_mul_ps(a, b); }
   static T max(T a, T b) { return _mm256_max_ps(a, b); }
   // max of adjacent pairs of the 16 floats lo:hi -> 8 floats in order.
   static T pairmax(T lo, T hi) {
@@ -35,6 +37,7 @@ constexpr int kGemmMR = 6;
 constexpr int kGemmNV = 2;
 
 #include "simd_kernels.inc"
+#include "winograd_kernels.inc"
 
 }  // namespace avx2_impl
 
@@ -47,6 +50,7 @@ const KernelSet& avx2_kernels() {
                                 &avx2_impl::pool2_bias_act,
                                 &avx2_impl::bias_act,
                                 &avx2_impl::gemm,
+                                &avx2_impl::conv_winograd,
                                 &avx2_impl::fma_peak_loop};
   return set;
 }

@@ -18,6 +18,8 @@ struct V {
   static T set1(float x) { return _mm512_set1_ps(x); }
   static T fma(T a, T b, T c) { return _mm512_fmadd_ps(a, b, c); }
   static T add(T a, T b) { return _mm512_add_ps(a, b); }
+  static T sub(T a, T b) { return _mm512_sub_ps(a, b); }
+  static T mul(T a, T b) { return _mm512_mul_ps(a, b); }
   static T max(T a, T b) { return _mm512_max_ps(a, b); }
   // max of adjacent pairs of the 32 floats lo:hi -> 16 floats in order.
   static T pairmax(T lo, T hi) {
@@ -35,6 +37,7 @@ constexpr int kGemmMR = 6;
 constexpr int kGemmNV = 4;
 
 #include "simd_kernels.inc"
+#include "winograd_kernels.inc"
 
 }  // namespace avx512_impl
 
@@ -47,6 +50,7 @@ const KernelSet& avx512_kernels() {
                                 &avx512_impl::pool2_bias_act,
                                 &avx512_impl::bias_act,
                                 &avx512_impl::gemm,
+                                &avx512_impl::conv_winograd,
                                 &avx512_impl::fma_peak_loop};
   return set;
 }

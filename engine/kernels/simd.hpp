@@ -23,6 +23,7 @@
 #pragma once
 
 #include "dome/engine/isa.hpp"
+#include "dome/engine/kernels/winograd.hpp"
 
 namespace dome::simd {
 
@@ -58,6 +59,11 @@ struct KernelSet {
   void (*bias_act)(const float* flat, int C, int cstride, int W, int OH, int OW, const float* bias,
                    bool relu, float* out);
   void (*gemm)(const GemmArgs& args, int panel_begin, int panel_end);
+  // Winograd F(4x4, 5x5) convolution of one image with bias, optional ReLU
+  // and 2x2 pool (winograd.hpp), C x H x W in, O x out_h x out_w out.
+  // `packed` from wino_pack with NR = gemm_nr; scratch of wino_scratch_floats.
+  void (*conv_winograd)(const float* in, const WinoGeom& g, const float* packed,
+                        const float* bias, float* scratch, float* out);
   // Runs `iterations` rounds of 16 independent FMA chains; returns the FLOPs.
   double (*fma_peak_loop)(long iterations);
 };
