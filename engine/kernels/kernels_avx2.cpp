@@ -27,6 +27,28 @@ struct V {
     // m holds 64-bit chunks (lo01 lo23 hi01 hi23 | lo45 lo67 hi45 hi67): reorder.
     return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(m), 0xD8));
   }
+  // In-register transpose of the 8 x 8 block r[0..7] (row i = r[i]).
+  static void transpose(T* r) {
+    T t[8];
+    for (int i = 0; i < 8; i += 2) {
+      t[i] = _mm256_unpacklo_ps(r[i], r[i + 1]);
+      t[i + 1] = _mm256_unpackhi_ps(r[i], r[i + 1]);
+    }
+    // Per group g of 4 rows: u[4g + k] holds, in 128-bit lane L, column 4L + k.
+    T u[8];
+    for (int g = 0; g < 8; g += 4) {
+      u[g] = pd(_mm256_unpacklo_pd(dp(t[g]), dp(t[g + 2])));
+      u[g + 1] = pd(_mm256_unpackhi_pd(dp(t[g]), dp(t[g + 2])));
+      u[g + 2] = pd(_mm256_unpacklo_pd(dp(t[g + 1]), dp(t[g + 3])));
+      u[g + 3] = pd(_mm256_unpackhi_pd(dp(t[g + 1]), dp(t[g + 3])));
+    }
+    for (int k = 0; k < 4; ++k) {
+      r[k] = _mm256_permute2f128_ps(u[k], u[4 + k], 0x20);
+      r[4 + k] = _mm256_permute2f128_ps(u[k], u[4 + k], 0x31);
+    }
+  }
+  static __m256d dp(T x) { return _mm256_castps_pd(x); }
+  static T pd(__m256d x) { return _mm256_castpd_ps(x); }
   static __m256i mask(int n) {
     return _mm256_cmpgt_epi32(_mm256_set1_epi32(n), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
   }

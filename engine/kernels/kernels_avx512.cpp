@@ -29,6 +29,35 @@ struct V {
         _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
     return _mm512_max_ps(_mm512_permutex2var_ps(lo, even, hi), _mm512_permutex2var_ps(lo, odd, hi));
   }
+  // In-register transpose of the 16 x 16 block r[0..15] (row i = r[i]).
+  static void transpose(T* r) {
+    T t[16];
+    for (int i = 0; i < 16; i += 2) {
+      t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
+      t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+    }
+    // Per group g of 4 rows: u[4g + k] holds, in 128-bit lane L, column 4L + k.
+    T u[16];
+    for (int g = 0; g < 16; g += 4) {
+      u[g] = pd(_mm512_unpacklo_pd(dp(t[g]), dp(t[g + 2])));
+      u[g + 1] = pd(_mm512_unpackhi_pd(dp(t[g]), dp(t[g + 2])));
+      u[g + 2] = pd(_mm512_unpacklo_pd(dp(t[g + 1]), dp(t[g + 3])));
+      u[g + 3] = pd(_mm512_unpackhi_pd(dp(t[g + 1]), dp(t[g + 3])));
+    }
+    // Row 4L + k = lane L of u[k], u[4 + k], u[8 + k], u[12 + k].
+    for (int k = 0; k < 4; ++k) {
+      const T v0 = _mm512_shuffle_f32x4(u[k], u[4 + k], 0x44);
+      const T v1 = _mm512_shuffle_f32x4(u[k], u[4 + k], 0xEE);
+      const T v2 = _mm512_shuffle_f32x4(u[8 + k], u[12 + k], 0x44);
+      const T v3 = _mm512_shuffle_f32x4(u[8 + k], u[12 + k], 0xEE);
+      r[k] = _mm512_shuffle_f32x4(v0, v2, 0x88);
+      r[4 + k] = _mm512_shuffle_f32x4(v0, v2, 0xDD);
+      r[8 + k] = _mm512_shuffle_f32x4(v1, v3, 0x88);
+      r[12 + k] = _mm512_shuffle_f32x4(v1, v3, 0xDD);
+    }
+  }
+  static __m512d dp(T x) { return _mm512_castps_pd(x); }
+  static T pd(__m512d x) { return _mm512_castpd_ps(x); }
   static __mmask16 mask(int n) { return static_cast<__mmask16>((1u << n) - 1u); }
 };
 

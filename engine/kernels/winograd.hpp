@@ -14,8 +14,8 @@
 //  1. the C x H x W input is transposed to H' x W' x C (c contiguous, zero
 //     padded to whole tiles);
 //  2. for a block of kBlockTiles tiles: the input transform, vectorised over
-//     channels, writes U[tile][xi][c] (xi = 0..63);
-//  3. 64 small matrix products M[tile][xi][o] = sum_c U[tile][xi][c] W[xi][c][o]
+//     channels, writes U[xi][tile][c] (xi = 0..63);
+//  3. 64 small matrix products M[xi][tile][o] = sum_c U[xi][tile][c] W[xi][c][o]
 //     with the gemm register tile of simd_kernels.inc (weights packed per xi
 //     as gemm panels [xi][panel][c][NR]);
 //  4. the output transform, vectorised over output channels, then the 2x2 max

@@ -67,27 +67,39 @@ void conv_winograd(const float* in, const WinoGeom& g, const float* packed, cons
   const int side = g.pool2 ? kWinoM / 2 : kWinoM;
   const long ob_w = static_cast<long>(g.TX) * side;  // pixels per row of ob
 
-  // 1. C x H x W -> HP x WP x C, zero padded.
+  // 1. C x H x W -> HP x WP x C, zero padded, by N x N register transposes.
   const long hw = static_cast<long>(g.H) * g.W;
-  for (int y = 0; y < g.HP; ++y)
-    for (int x = 0; x < g.WP; ++x) {
-      float* d = hwc + (static_cast<long>(y) * g.WP + x) * C;
-      if (y < g.H && x < g.W) {
-        const float* s = in + static_cast<long>(y) * g.W + x;
-        for (int c = 0; c < C; ++c) d[c] = s[c * hw];
-      } else {
-        for (int c = 0; c < C; ++c) d[c] = 0.f;
+  for (int y = 0; y < g.HP; ++y) {
+    float* row = hwc + static_cast<long>(y) * g.WP * C;
+    int x0 = 0;
+    if (y < g.H) {
+      for (; x0 < g.W; x0 += N) {
+        const int nx = g.W - x0 < N ? g.W - x0 : N;
+        for (int c0 = 0; c0 < C; c0 += N) {
+          const int nc = C - c0 < N ? C - c0 : N;
+          const float* src = in + c0 * hw + static_cast<long>(y) * g.W + x0;
+          T r[N];
+#pragma GCC unroll 16
+          for (int k = 0; k < N; ++k) r[k] = k < nc ? wino_load(src + k * hw, nx) : V::zero();
+          V::transpose(r);
+#pragma GCC unroll 16
+          for (int k = 0; k < N; ++k)
+            if (k < nx) wino_store(row + static_cast<long>(x0 + k) * C + c0, r[k], nc);
+        }
       }
+      x0 = g.W;
     }
+    for (long i = static_cast<long>(x0) * C; i < static_cast<long>(g.WP) * C; ++i) row[i] = 0.f;
+  }
 
   const int ntiles = g.TY * g.TX;
   for (int b0 = 0; b0 < ntiles; b0 += BT) {
     const int nb = ntiles - b0 < BT ? ntiles - b0 : BT;
-    // 2. Input transform, vectorised over channels: ub[tb][xi][c].
+    // 2. Input transform, vectorised over channels: ub[xi][tb][c].
     for (int tb = 0; tb < nb; ++tb) {
       const int t = b0 + tb, ty = t / g.TX, tx = t % g.TX;
       const float* base = hwc + (static_cast<long>(kWinoM) * ty * g.WP + kWinoM * tx) * C;
-      float* u = ub + static_cast<long>(tb) * XI * C;
+      float* u = ub + static_cast<long>(tb) * C;
       for (int c0 = 0; c0 < C; c0 += N) {
         const int n = C - c0 < N ? C - c0 : N;
         T s[A][A];
@@ -106,17 +118,17 @@ void conv_winograd(const float* in, const WinoGeom& g, const float* packed, cons
           T r[A];
           wino_bt8(s[i], r);
 #pragma GCC unroll 8
-          for (int j = 0; j < A; ++j) wino_store(u + (i * A + j) * C + c0, r[j], n);
+          for (int j = 0; j < A; ++j) wino_store(u + static_cast<long>(i * A + j) * BT * C + c0, r[j], n);
         }
       }
     }
     // 3. 64 products [nb x C] x [C x OP] with the gemm register tile.
-    const long lda = static_cast<long>(XI) * C, ldc = static_cast<long>(XI) * OP;
+    const long lda = C, ldc = OP;
     for (int xi = 0; xi < XI; ++xi)
       for (int panel = 0; panel < g.panels; ++panel) {
         const float* bp = packed + (static_cast<long>(xi) * g.panels + panel) * C * kGemmNR;
-        const float* a = ub + xi * C;
-        float* c = mb + xi * OP + panel * kGemmNR;
+        const float* a = ub + static_cast<long>(xi) * BT * C;
+        float* c = mb + static_cast<long>(xi) * BT * OP + panel * kGemmNR;
         int m0 = 0;
         for (; m0 + kGemmMR <= nb; m0 += kGemmMR)
           gemm_tile<kGemmMR>(a + m0 * lda, lda, bp, C, c + m0 * ldc, ldc, true, false, nullptr,
@@ -129,7 +141,7 @@ void conv_winograd(const float* in, const WinoGeom& g, const float* packed, cons
     // and ReLU into ob[y][x][o].
     for (int tb = 0; tb < nb; ++tb) {
       const int t = b0 + tb, ty = t / g.TX, tx = t % g.TX;
-      const float* m = mb + static_cast<long>(tb) * XI * OP;
+      const float* m = mb + static_cast<long>(tb) * OP;
       for (int o0 = 0; o0 < g.O; o0 += N) {
         const int n = g.O - o0 < N ? g.O - o0 : N;
         T s[A][kWinoM];
@@ -137,7 +149,7 @@ void conv_winograd(const float* in, const WinoGeom& g, const float* packed, cons
         for (int i = 0; i < A; ++i) {
           T row[A];
 #pragma GCC unroll 8
-          for (int j = 0; j < A; ++j) row[j] = V::loadu(m + (i * A + j) * OP + o0);
+          for (int j = 0; j < A; ++j) row[j] = V::loadu(m + static_cast<long>(i * A + j) * BT * OP + o0);
           wino_at8(row, s[i]);
         }
         T y[kWinoM][kWinoM];
@@ -174,11 +186,23 @@ void conv_winograd(const float* in, const WinoGeom& g, const float* packed, cons
     }
   }
 
-  // 5. ob[y][x][o] -> out[o][y][x] (valid region only).
-  for (int o = 0; o < g.O; ++o)
-    for (int y = 0; y < g.out_h; ++y) {
-      const float* s = ob + static_cast<long>(y) * ob_w * OP + o;
-      float* d = out + (static_cast<long>(o) * g.out_h + y) * g.out_w;
-      for (int x = 0; x < g.out_w; ++x) d[x] = s[static_cast<long>(x) * OP];
+  // 5. ob[y][x][o] -> out[o][y][x] (valid region only), by N x N register
+  // transposes (ob rows hold OP >= O floats, so full loads stay inside).
+  const long plane = static_cast<long>(g.out_h) * g.out_w;
+  for (int y = 0; y < g.out_h; ++y)
+    for (int x0 = 0; x0 < g.out_w; x0 += N) {
+      const int nx = g.out_w - x0 < N ? g.out_w - x0 : N;
+      for (int o0 = 0; o0 < g.O; o0 += N) {
+        const int no = g.O - o0 < N ? g.O - o0 : N;
+        const float* src = ob + (static_cast<long>(y) * ob_w + x0) * OP + o0;
+        T r[N];
+#pragma GCC unroll 16
+        for (int k = 0; k < N; ++k) r[k] = k < nx ? V::loadu(src + k * OP) : V::zero();
+        V::transpose(r);
+        float* dst = out + o0 * plane + static_cast<long>(y) * g.out_w + x0;
+#pragma GCC unroll 16
+        for (int k = 0; k < N; ++k)
+          if (k < no) wino_store(dst + k * plane, r[k], nx);
+      }
     }
 }
