@@ -130,6 +130,7 @@ struct Workspace {
   std::vector<uint8_t> vox;
   std::vector<uint64_t> vkey, vhash, a0, a1, a2;
   std::vector<double> hx, hy, hz, vg;
+  std::vector<float> plane_scratch;
   int count_shift = 48;  // of this candidate's packed occlusion accumulators
   double inv_scale = 1.0;
   std::vector<double> steps;  // U_k

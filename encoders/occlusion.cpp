@@ -283,6 +283,7 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
   const int S = st.size, P = S + 2, pixels = S * S;
   const int R = job.realizations;
   Projection& pr = ws.proj[p];
+  if (ws.plane_scratch.size() < static_cast<size_t>(pixels)) ws.plane_scratch.resize(pixels);
   for (int r = 0; r < R; ++r) {
     float* img = R == 1 ? out : ws.images.data() + static_cast<size_t>(r) * pixels;
     const image_ops::Box b = pr.sbox[r];
@@ -292,7 +293,8 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
       const int w = std::min(S, (b.c1 - b.c0 + 8) & ~7);
       const int c0 = std::max(0, std::min(b.c0, S - w));
       const float top = occlusion_kernels().occlusion_plane(
-          pr.sacc[r].data(), ws.count_shift, ws.inv_scale, S, b.r0, b.r1, c0, c0 + w - 1, plane);
+          pr.sacc[r].data(), ws.count_shift, ws.inv_scale, S, b.r0, b.r1, c0, c0 + w - 1, plane,
+          ws.plane_scratch.data());
       const float* in = plane;
       if (!zero) image_ops::dilate_scale(&in, 1, S, b, &img, top);
       // One span from the box's first to its last cell (the padding between

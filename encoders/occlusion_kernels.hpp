@@ -118,8 +118,9 @@ struct OcclusionKernels {
   // = acc >> count_shift, value sum = (acc mod 2^count_shift) / scale) into
   // a zero padded plane (stride S + 2, pixel (y, x) at (y + 1) * (S + 2) +
   // x + 1); clears those accumulators; returns the largest value written.
+  // `scratch` holds S * S floats.
   float (*occlusion_plane)(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
-                           int c0, int c1, float* plane);
+                           int c0, int c1, float* plane, float* scratch);
 };
 
 const OcclusionKernels& occlusion_kernels(Isa isa);

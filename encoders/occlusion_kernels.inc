@@ -326,58 +326,55 @@ void jitter(const JitterJob& j, const JitterOut& o) {
   }
 }
 
-// Non-negative floats order like their bit patterns: the maxima below are
-// integer reductions, which vectorize (float ones would need -ffast-math).
-typedef int32_t __attribute__((may_alias)) float_bits;
-
-inline float max_non_negative(const float* v, int n, int32_t start) {
-  const float_bits* __restrict b = reinterpret_cast<const float_bits*>(v);
-  int32_t m = start;
-  for (int x = 0; x < n; ++x) m = max_i(m, b[x]);
-  float f;
-  __builtin_memcpy(&f, &m, sizeof f);
-  return f;
-}
-
+// Non-negative floats order like their bit patterns: the maxima and minima
+// in occlusion_plane are integer reductions, which vectorize (float ones
+// would need -ffast-math).
 float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
-                      int c0, int c1, float* plane) {
+                      int c0, int c1, float* plane, float* scratch) {
   const int P = S + 2, w = c1 - c0 + 1;
   const uint64_t mask = (uint64_t{1} << count_shift) - 1;
   const float inv = static_cast<float>(inv_scale);
-  // An empty cell has sum 0, so its "mean" is 0 and cannot raise the top.
-  int32_t top_bits = 0;
-  for (int y = r0; y <= r1; ++y) {
-    const uint64_t* __restrict ar = acc + y * S + c0;
-    float* __restrict pr = plane + (y + 1) * P + c0 + 1;
-    for (int x = 0; x < w; ++x) {
-      const int64_t a = static_cast<int64_t>(ar[x]);
-      // Both below 2^53: exact in double, then one rounding to float each;
-      // a float division (twice the lanes of a double one, which would
-      // dominate this loop); inv_scale is a power of two.
-      const float c = static_cast<float>(
-          static_cast<double>(static_cast<int64_t>(static_cast<uint64_t>(a) >> count_shift)));
-      const float sum = static_cast<float>(static_cast<double>(a & static_cast<int64_t>(mask)));
-      pr[x] = sum / (c > 1.f ? c : 1.f) * inv;
-    }
-    const float t = max_non_negative(pr, w, top_bits);
-    __builtin_memcpy(&top_bits, &t, sizeof t);
+  // Pass 1, one flat run of cells from (r0, c0) to (r1, c1) (the cells
+  // between rows outside the box are empty): the means into scratch, their
+  // largest (top) and the smallest of the non-empty cells. An empty cell has
+  // sum 0, so its "mean" is 0 and cannot raise the top. One loop, so one
+  // reduction rather than one per row.
+  const int first = r0 * S + c0, count = (r1 - r0) * S + w;
+  const uint64_t* __restrict ar = acc + first;
+  float* __restrict mean = scratch;
+  int32_t top_bits = 0, low_bits = 0x7f800000;  // +inf
+  for (int i = 0; i < count; ++i) {
+    const int64_t a = static_cast<int64_t>(ar[i]);
+    // Both below 2^53: exact in double, then one rounding to float each;
+    // a float division (twice the lanes of a double one, which would
+    // dominate this loop); inv_scale is a power of two.
+    const float c = static_cast<float>(
+        static_cast<double>(static_cast<int64_t>(static_cast<uint64_t>(a) >> count_shift)));
+    const float sum = static_cast<float>(static_cast<double>(a & static_cast<int64_t>(mask)));
+    const float m = sum / (c > 1.f ? c : 1.f) * inv;
+    mean[i] = m;
+    int32_t bits;
+    __builtin_memcpy(&bits, &m, sizeof bits);
+    top_bits = bits > top_bits ? bits : top_bits;
+    const int32_t lb = a != 0 ? bits : 0x7f800000;
+    low_bits = lb < low_bits ? lb : low_bits;
   }
-  float top;
+  float top, low;
   __builtin_memcpy(&top, &top_bits, sizeof top);
-  int32_t most_bits = 0;
+  __builtin_memcpy(&low, &low_bits, sizeof low);
+  // Pass 2, row by row into the padded plane: top - mean where there are
+  // points; the accumulators are cleared. Float subtraction is monotonic, so
+  // the largest value written is top - (smallest mean).
   for (int y = r0; y <= r1; ++y) {
-    uint64_t* __restrict ar = acc + y * S + c0;
+    uint64_t* __restrict rr = acc + y * S + c0;
+    const float* __restrict mr = mean + (y - r0) * S;
     float* __restrict pr = plane + (y + 1) * P + c0 + 1;
     for (int x = 0; x < w; ++x) {
-      pr[x] = ar[x] > 0 ? top - pr[x] : 0.f;
-      ar[x] = 0;
+      pr[x] = rr[x] > 0 ? top - mr[x] : 0.f;
+      rr[x] = 0;
     }
-    const float t = max_non_negative(pr, w, most_bits);
-    __builtin_memcpy(&most_bits, &t, sizeof t);
   }
-  float most;
-  __builtin_memcpy(&most, &most_bits, sizeof most);
-  return most;
+  return low_bits == 0x7f800000 ? 0.f : top - low;
 }
 
 }  // namespace

@@ -352,8 +352,9 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
       }
     std::vector<uint64_t> aw = acc;
     std::vector<float> want(P * P, 0.f);
-    const float mw =
-        ref.occlusion_plane(aw.data(), shift, inv_scale, S, r0, r1, c0, c1, want.data());
+    std::vector<float> scratch(S * S);
+    const float mw = ref.occlusion_plane(aw.data(), shift, inv_scale, S, r0, r1, c0, c1,
+                                         want.data(), scratch.data());
     EXPECT_EQ(mw, most);
     EXPECT_GT(most, 0.f);
     EXPECT_EQ(std::memcmp(def.data(), want.data(), sizeof(float) * P * P), 0);
@@ -362,7 +363,7 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
       std::vector<uint64_t> ag = acc;
       std::vector<float> got(P * P, 0.f);
       const float mg = grasp_detail::occlusion_kernels(isa).occlusion_plane(
-          ag.data(), shift, inv_scale, S, r0, r1, c0, c1, got.data());
+          ag.data(), shift, inv_scale, S, r0, r1, c0, c1, got.data(), scratch.data());
       EXPECT_EQ(mg, mw) << isa_name(isa);
       EXPECT_EQ(std::memcmp(got.data(), want.data(), sizeof(float) * P * P), 0) << isa_name(isa);
       EXPECT_EQ(ag, aw);
