@@ -176,8 +176,27 @@ int corners(const VoxelJob& j, const VoxelOut& o) {
   if (want == 1) {
     // One camera: every listed voxel is at 1; no test (whose load would sit
     // on the chain of write indices).
-    for (int i = 0; i < n; ++i) {
-      vox[idx[i]] = 0;
+    for (int i = 0; i < n; ++i) vox[idx[i]] = 0;
+    int i = 0;
+#ifdef __AVX512F__
+    // Eight at a time with the compress instructions (plain data moves:
+    // the same result as the loop below). Storing eight lanes at m <= i only
+    // overwrites entries already loaded.
+    for (; i + 8 <= n; i += 8) {
+      const __m256i k8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(keep + i));
+      const __mmask8 mk = _mm256_test_epi32_mask(k8, k8);
+      const __m512d x = _mm512_maskz_compress_pd(mk, _mm512_loadu_pd(hx + i));
+      const __m512d y = _mm512_maskz_compress_pd(mk, _mm512_loadu_pd(hy + i));
+      const __m512d z = _mm512_maskz_compress_pd(mk, _mm512_loadu_pd(hz + i));
+      const __m512i kk = _mm512_maskz_compress_epi64(mk, _mm512_loadu_si512(key + i));
+      _mm512_storeu_pd(hx + m, x);
+      _mm512_storeu_pd(hy + m, y);
+      _mm512_storeu_pd(hz + m, z);
+      _mm512_storeu_si512(key + m, kk);
+      m += __builtin_popcount(mk);
+    }
+#endif
+    for (; i < n; ++i) {
       const int k = keep[i];
       hx[m] = hx[i];
       hy[m] = hy[i];
