@@ -85,8 +85,11 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   const EncoderCloud& cloud = *job.cloud;
   const double h = job.voxel, inv_h = 1.0 / h;
   const std::array<double, 1 << kTableBits>& table = normal_table();
-  double gmax = 0;
-  for (double g : table) gmax = std::max(gmax, std::fabs(g));
+  static const double gmax = [&table] {
+    double g = 0;
+    for (double v : table) g = std::max(g, std::fabs(v));
+    return g;
+  }();
   // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame, and per
   // hand axis a: the largest corner shift (reach) and the largest distance
   // from a marked position to its voxel's low corner (|trunc(q/h)h - q| < h
@@ -155,24 +158,32 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
       rj.ray_h[k] = static_cast<float>(st.R[k][0] * rj.ray[0] + st.R[k][1] * rj.ray[1] +
                                        st.R[k][2] * rj.ray[2]);
     const uint32_t bit = 1u << c;
-    ws.ray_x.clear();
-    ws.ray_y.clear();
-    ws.ray_z.clear();
-    for (uint32_t i : ws.neighbours) {
-      if (!(cloud.mask()[i] & bit)) continue;
-      ws.ray_x.push_back(cloud.x()[i]);
-      ws.ray_y.push_back(cloud.y()[i]);
-      ws.ray_z.push_back(cloud.z()[i]);
+    const size_t nb = ws.neighbours.size();
+    if (ws.ray_x.size() < nb) {
+      for (auto* v : {&ws.ray_x, &ws.ray_y, &ws.ray_z}) v->resize(nb);
+    }
+    // The points this camera sees (branch-free compaction).
+    size_t rays = 0;
+    {
+      const float *X = cloud.x(), *Y = cloud.y(), *Z = cloud.z();
+      const uint32_t* mask = cloud.mask();
+      float *rx = ws.ray_x.data(), *ry = ws.ray_y.data(), *rz = ws.ray_z.data();
+      for (uint32_t i : ws.neighbours) {
+        rx[rays] = X[i];
+        ry[rays] = Y[i];
+        rz[rays] = Z[i];
+        rays += (mask[i] & bit) != 0;
+      }
     }
     rj.x = ws.ray_x.data();
     rj.y = ws.ray_y.data();
     rj.z = ws.ray_z.data();
-    rj.n = static_cast<int>(ws.ray_x.size());
+    rj.n = static_cast<int>(rays);
     rj.slot = static_cast<uint8_t>(this_slot);
-    const size_t need = (2 + static_cast<size_t>(K)) * ws.ray_x.size() + 16;
+    const size_t need = (2 + static_cast<size_t>(K)) * rays + 16;
     if (ws.ray_scratch.size() < need) ws.ray_scratch.resize(need);
     if (this_slot == 0) {
-      const size_t most = ws.ray_x.size() * K;
+      const size_t most = rays * K;
       if (ws.vlist.size() < most) ws.vlist.resize(most);
     }
     listed += kern.mark_rays(rj, ws.vox.data(), ws.ray_scratch.data(), ws.vlist.data());
