@@ -319,9 +319,7 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
   if (zero || R == 1) return;
   const float* im = ws.images.data();
   if (R == 3) {
-    const float *a = im, *b = im + pixels, *c = im + 2 * pixels;
-    for (int i = 0; i < pixels; ++i)
-      out[i] = std::max(std::min(a[i], b[i]), std::min(std::max(a[i], b[i]), c[i]));
+    occlusion_kernels().median3(im, im + pixels, im + 2 * pixels, pixels, out);
     return;
   }
   float v[kMaxRealizations];

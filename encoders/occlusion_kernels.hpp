@@ -121,6 +121,8 @@ struct OcclusionKernels {
   // `scratch` holds S * S floats.
   float (*occlusion_plane)(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
                            int c0, int c1, float* plane, float* scratch);
+  // out[i] = median of a[i], b[i], c[i] (the three-realization channel).
+  void (*median3)(const float* a, const float* b, const float* c, int n, float* out);
 };
 
 const OcclusionKernels& occlusion_kernels(Isa isa);

@@ -396,9 +396,23 @@ float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, i
   return low_bits == 0x7f800000 ? 0.f : top - low;
 }
 
+// The per-pixel median of three images: max(min(a, b), min(max(a, b), c)),
+// with std::min / std::max's operand order (so even signed zeros come out as
+// they did).
+void median3(const float* __restrict a, const float* __restrict b, const float* __restrict c, int n,
+             float* __restrict out) {
+  for (int i = 0; i < n; ++i) {
+    const float x = a[i], y = b[i], z = c[i];
+    const float lo = y < x ? y : x, hi = x < y ? y : x;
+    const float m = z < hi ? z : hi;
+    out[i] = lo < m ? m : lo;
+  }
+}
+
 }  // namespace
 
 const OcclusionKernels& kernels() {
-  static const OcclusionKernels k{&mark_rays, &corners, &hashes, &jitter, &occlusion_plane};
+  static const OcclusionKernels k{&mark_rays, &corners,         &hashes,
+                                  &jitter,    &occlusion_plane, &median3};
   return k;
 }

@@ -371,5 +371,30 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
   }
 }
 
+TEST(OcclusionKernels, Median3SameOnEveryIsaAndAsDefined) {
+  std::mt19937 rng(test_seed() + 2);
+  const OcclusionKernels& ref = grasp_detail::occlusion_kernels(Isa::Scalar);
+  for (int n : {1, 7, 61, 3600, 3601}) {
+    std::vector<float> a(n), b(n), c(n), want(n);
+    for (int i = 0; i < n; ++i) {
+      // Few distinct values, so ties (and zeros of both signs) are common.
+      const float pick[5] = {0.f, -0.f, 17.f, 128.f, 255.f};
+      a[i] = pick[rng() % 5];
+      b[i] = pick[rng() % 5];
+      c[i] = rng() % 2 ? pick[rng() % 5] : static_cast<float>(rng() % 256);
+    }
+    ref.median3(a.data(), b.data(), c.data(), n, want.data());
+    for (int i = 0; i < n; ++i) {
+      const float d = std::max(std::min(a[i], b[i]), std::min(std::max(a[i], b[i]), c[i]));
+      ASSERT_EQ(std::memcmp(&want[i], &d, sizeof d), 0) << i;
+    }
+    for (Isa isa : simd_isas()) {
+      std::vector<float> got(n);
+      grasp_detail::occlusion_kernels(isa).median3(a.data(), b.data(), c.data(), n, got.data());
+      EXPECT_EQ(std::memcmp(got.data(), want.data(), sizeof(float) * n), 0) << isa_name(isa);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace dome::test
