@@ -107,7 +107,7 @@ struct Case {
 };
 
 struct Errors {
-  double eps_units = 0;   // max |got - want| / (eps * S)
+  double eps_units = 0;   // max |got - want| / (u * S)
   double abs = 0;         // max |got - want|
   double max_out = 0;     // max |want|
   double direct_abs = 0;  // max |fp32 reference kernel - want|, for comparison
@@ -190,7 +190,7 @@ void check_winograd(const simd::KernelSet& ks, const Case& cc, std::mt19937& rng
 
 void print_errors(const char* what, Isa isa, const Errors& e) {
   std::printf(
-      "[ winograd ] %s %s: max error %.3f eps * S, max abs %.3g (direct fp32: %.3g; max |out| "
+      "[ winograd ] %s %s: max error %.3f u * S, max abs %.3g (direct fp32: %.3g; max |out| "
       "%.3g)\n",
       isa_name(isa), what, e.eps_units, e.abs, e.direct_abs, e.max_out);
 }
