@@ -91,13 +91,9 @@ inline int cell_of(double e, double size, double k, double cell, int S) {
 
 constexpr int kMaxRealizations = 15;
 
-// Per-cell accumulators of one projection; only touched cells are reset.
+// The occlusion accumulators of one projection (the normal and height
+// cells are grasp_image.cpp's per-cell records).
 struct Projection {
-  std::vector<float> best;      // farthest squared distance so far, -1 = none
-  std::vector<uint32_t> win;    // its point index
-  std::vector<double> hsum;     // sum of weight * value
-  std::vector<uint32_t> count;  // sum of weights; 0 = untouched
-  std::vector<int> touched;
   // Occlusion points, one set per jitter realization: dense per-cell packed
   // count and fixed-point value sum (occlusion.cpp), and the box of cells
   // touched (along hand x, y, z).
@@ -105,11 +101,6 @@ struct Projection {
   image_ops::Box sbox[kMaxRealizations];
 
   void init(int cells, int realizations) {
-    best.assign(cells, -1.f);
-    win.assign(cells, 0);
-    hsum.assign(cells, 0.0);
-    count.assign(cells, 0);
-    touched.reserve(cells);
     for (int r = 0; r < realizations; ++r) {  // + 16 dummy cells
       sacc[r].assign(cells + 16, 0);
       sbox[r] = {1 << 30, -1, 1 << 30, -1};
