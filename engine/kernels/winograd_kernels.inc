@@ -100,7 +100,9 @@ void conv_winograd(const float* in, const WinoGeom& g, const float* packed, cons
       const int t = b0 + tb, ty = t / g.TX, tx = t % g.TX;
       const float* base = hwc + (static_cast<long>(kWinoM) * ty * g.WP + kWinoM * tx) * C;
       float* u = ub + static_cast<long>(tb) * C;
-      for (int c0 = 0; c0 < C; c0 += N) {
+      for (int cc = 0; cc < C; cc += N) {
+        // A partial last chunk overlaps the previous one (full vectors).
+        const int c0 = C > N && C - cc < N ? C - N : cc;
         const int n = C - c0 < N ? C - c0 : N;
         T s[A][A];
 #pragma GCC unroll 8
@@ -142,7 +144,8 @@ void conv_winograd(const float* in, const WinoGeom& g, const float* packed, cons
     for (int tb = 0; tb < nb; ++tb) {
       const int t = b0 + tb, ty = t / g.TX, tx = t % g.TX;
       const float* m = mb + static_cast<long>(tb) * OP;
-      for (int o0 = 0; o0 < g.O; o0 += N) {
+      for (int oo = 0; oo < g.O; oo += N) {
+        const int o0 = g.O > N && g.O - oo < N ? g.O - N : oo;  // as the input
         const int n = g.O - o0 < N ? g.O - o0 : N;
         T s[A][kWinoM];
 #pragma GCC unroll 8
