@@ -126,6 +126,15 @@ struct Detector::Impl {
   DetectorConfig config;
   std::unique_ptr<LoadedNet> classifier, proposal;
   std::unique_ptr<GraspImageEncoder> encoder;  // for the classifier's images
+  // Worker pools kept between calls (one per concurrent call): a pool made
+  // per call would start new threads every time, whose per-thread encoder
+  // workspaces would be allocated and faulted in again on every call.
+  std::unique_ptr<FreeList<ThreadPool>> pools;
+  struct ChunkBuffers {
+    Tensor chunk, out;
+  };
+  std::unique_ptr<FreeList<ChunkBuffers>> chunks =
+      std::make_unique<FreeList<ChunkBuffers>>([] { return std::make_unique<ChunkBuffers>(); });
 
   Detection run_gpd(const ProcessedCloud& cloud, ThreadPool& pool,
                     const ProgressFn& progress) const;
@@ -154,6 +163,8 @@ struct Detector::Impl {
 Detector::Detector(DetectorConfig config) : impl_(std::make_unique<Impl>()) {
   config.validate();
   impl_->config = std::move(config);
+  impl_->pools = std::make_unique<FreeList<ThreadPool>>(
+      [n = impl_->config.num_threads] { return std::make_unique<ThreadPool>(n); });
   const DetectorConfig& c = impl_->config;
   const int net_threads = c.num_threads <= 0 ? ThreadPool::hardware_threads() : c.num_threads;
   if (!c.proposal_weights.empty() && c.pipeline != Pipeline::QuarterDome)
@@ -222,7 +233,8 @@ Detection Detector::detect(const ProcessedCloud& cloud, const ProgressFn& progre
   if (!cloud.index)
     throw Error("detect: the processed cloud has no search index (call build_index)");
   const DetectorConfig& c = impl_->config;
-  ThreadPool pool(c.num_threads);
+  const auto lease = impl_->pools->acquire();
+  ThreadPool& pool = *lease;
   if (!cloud.normals.empty() && cloud.normals.size() != cloud.size())
     throw Error("detect: the processed cloud has " + std::to_string(cloud.normals.size()) +
                 " normals for " + std::to_string(cloud.size()) + " points");
@@ -300,7 +312,10 @@ void Detector::Impl::classify(std::vector<Grasp>& grasps, const ProcessedCloud& 
     ecloud = std::make_unique<EncoderCloud>(pts, nrm, cloud.cameras);
   }
   auto net = classifier->pool->acquire();
-  Tensor out, chunk;
+  // The image chunk (up to 28 MB) is kept between calls too.
+  const auto buffers = chunks->acquire();
+  Tensor& out = buffers->out;
+  Tensor& chunk = buffers->chunk;
   std::vector<HandFrame> frames;
   // Chunks of up to 16 MB of images (all 300 4-channel images of the quarter
   // dome at once, 77 15-channel ones) but at least 128; results do not
