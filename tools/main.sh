@@ -6,4 +6,5 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/build.sh
+mkdir -p out
 exec build/dome demo --out out/demo "$@"

@@ -1,6 +1,7 @@
 // `dome detect` and `dome demo` as a user runs them: outputs written, exit
 // codes 0 / 1 (bad input).
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -88,7 +89,9 @@ TEST(Cli, BadInputExitsWithOne) {
 }
 
 TEST(Cli, DemoWritesGraspsAndPicture) {
-  const std::string out = test::data_dir() + "/demo";
+  // A folder whose parent does not exist yet (the README runs --out out/demo
+  // in a fresh clone).
+  const std::string out = test::data_dir() + "/demo-parent-" + std::to_string(::getpid()) + "/demo";
   ASSERT_EQ(run("demo --out " + out + " --samples 200"), 0);
   const Detection d = read_json(out + "/grasps.json");
   EXPECT_FALSE(d.grasps.empty());

@@ -2,9 +2,9 @@
 // camera), grasps detected on it, JSON + PNG + the cloud written out. Needs
 // no data files, so it runs on a fresh machine.
 #include <pcl/io/pcd_io.h>
-#include <sys/stat.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 #include "command.hpp"
@@ -43,8 +43,11 @@ int run(const Args& args) {
   const int threads = std::stoi(p.option("--threads", "2"));
   const int samples = std::stoi(p.option("--samples", "500"));
   p.finish();
-  if (mkdir(out.c_str(), 0755) != 0 && errno != EEXIST)
-    throw Error("cannot create folder '" + out + "'");
+  // Parents too: the README's `--out out/demo` runs in a fresh clone.
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out))
+    throw Error("cannot create folder '" + out + "'" + (ec ? ": " + ec.message() : ""));
 
   sim::TabletopOptions so;
   so.seed = seed;
