@@ -62,8 +62,8 @@ struct KernelSet {
   // Winograd F(4x4, 5x5) convolution of one image with bias, optional ReLU
   // and 2x2 pool (winograd.hpp), C x H x W in, O x out_h x out_w out.
   // `packed` from wino_pack with NR = gemm_nr; scratch of wino_scratch_floats.
-  void (*conv_winograd)(const float* in, const WinoGeom& g, const float* packed,
-                        const float* bias, float* scratch, float* out);
+  void (*conv_winograd)(const float* in, const WinoGeom& g, const float* packed, const float* bias,
+                        float* scratch, float* out);
   // Runs `iterations` rounds of 16 independent FMA chains; returns the FLOPs.
   double (*fma_peak_loop)(long iterations);
 };
