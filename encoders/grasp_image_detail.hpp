@@ -127,6 +127,33 @@ struct Workspace {
   std::vector<double> steps;  // U_k
 };
 
+// Per-cell accumulators of the projections (the occlusion channels keep
+// theirs in Projection). One 24-byte record per cell, so a
+// point's update touches one cache line per projection.
+struct CellAcc {
+  // (float bits of the squared distance) << 32 | input index: the largest
+  // key is the farthest point, at equal distance the later input point
+  // (PCL's order), in one unsigned comparison (squared distances are >= +0,
+  // and such floats order like their bits). Input indices of distinct points
+  // differ, so keys never tie.
+  uint64_t key;
+  uint32_t win;    // the winner's point index
+  uint32_t count;  // sum of weights; 0 = untouched
+  double hsum;     // sum of weight * value
+};
+
+struct Accum {
+  std::vector<CellAcc> cells[3];
+  std::vector<int> touched[3];  // each cell at most once
+  int ntouched[3] = {0, 0, 0};
+};
+
+// Fills the padded planes of projection p from its touched cells, dilates and
+// scales them into the output item `out` (all zero if `zero`), and resets the
+// cells it used (grasp_image_finish.cpp).
+void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A, int p, float* out,
+                       bool zero);
+
 // Marks the occluded voxels that can reach the cuboid and accumulates their
 // jittered low corners (all realizations). Returns the voxels in the cuboid.
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]);
