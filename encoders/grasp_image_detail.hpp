@@ -125,6 +125,13 @@ struct Workspace {
   int count_shift = 48;  // of this candidate's packed occlusion accumulators
   double inv_scale = 1.0;
   std::vector<double> steps;  // U_k
+  // The end of a projection (grasp_image_finish.cpp): per touched cell its
+  // winning point, its place in a padded 8-bit plane and its value in each
+  // channel (3 normals, height); 8-bit scratch planes and images.
+  std::vector<uint32_t> fin_win;
+  std::vector<int32_t> fin_pos;
+  std::vector<float> fin_val[4];
+  std::vector<uint8_t> fin_bytes, plane8, image8;
 };
 
 // Per-cell accumulators of the projections (the occlusion channels keep

@@ -92,6 +92,38 @@ void dilate_scale(const float* const* in, int count, int size, const Box& touche
   k.dilate_scale(in, count, size, touched, out, known_max);
 }
 
+bool u8_applies(int size, const Box& t) {
+  if (size > kMaxU8Size || t.r0 > t.r1 || t.c0 > t.c1) return false;
+  // The grown box must leave a pixel of the image out.
+  return t.r0 > 1 || t.c0 > 1 || t.r1 < size - 2 || t.c1 < size - 2;
+}
+
+void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
+                     uint8_t* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.dilate_scale_u8(in, size, touched, known_max, plane, out);
+}
+
+void dilate_u8(uint8_t* plane, int size, const Box& touched, uint8_t* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.dilate_u8(plane, size, touched, out);
+}
+
+void scale_to_u8(const float* v, int n, float known_max, uint8_t* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.scale_to_u8(v, n, known_max, out);
+}
+
+void u8_to_float(const uint8_t* in, int n, float* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.u8_to_float(in, n, out);
+}
+
+void median3_u8(const uint8_t* a, const uint8_t* b, const uint8_t* c, int n, uint8_t* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.median3_u8(a, b, c, n, out);
+}
+
 const ImageKernels& image_kernels(Isa isa) {
   switch (isa) {
     case Isa::Avx512:

@@ -5,6 +5,8 @@
 // convertTo(CV_8U, 255) (float scale, round half to even, saturate).
 #pragma once
 
+#include <cstdint>
+
 #include "dome/engine/isa.hpp"
 
 namespace dome::image_ops {
@@ -34,12 +36,47 @@ struct Box {
 void dilate_scale(const float* const* in, int count, int size, const Box& touched,
                   float* const* out, float known_max = -1.f);
 
-// dilate_scale compiled for one instruction set (image_ops_kernels.inc: the
-// same loops for baseline x86-64, AVX2 and AVX-512, the same bits);
-// dilate_scale above uses the one of active_isa().
+// The 8-bit path of dilate_scale for one plane. The min-max scaling is a
+// non-decreasing function of each pixel, so it commutes with the dilation (a
+// max): the non-zero cells are scaled first and the dilation runs on bytes,
+// 64 pixels a vector. The results are those of dilate_scale whenever
+// u8_applies (then the minimum is 0: some pixel outside the grown box stays
+// 0, and the maximum is the largest cell value).
+//
+// An 8-bit plane is padded like the float ones, with rows of 64 bytes
+// (kU8PlaneBytes in all: the rows read plus one that whole-vector loads
+// reach into); it is all zero except for the touched cells, and the kernels
+// that read it leave it all zero again. Byte outputs are size x size (stride
+// size) with 64 bytes of slack after them.
+constexpr int kMaxU8Size = 62;  // size + 2 <= 64
+constexpr int kU8PlaneBytes = 64 * 66;
+bool u8_applies(int size, const Box& touched);
+// `in`: a padded float plane as dilate_scale's, zero outside `touched`, with
+// values in [0, known_max]; it is cleared (every float it read is 0 after).
+void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
+                     uint8_t* out);
+// The dilation of an 8-bit plane whose non-zero cells lie in `touched`.
+void dilate_u8(uint8_t* plane, int size, const Box& touched, uint8_t* out);
+// out[i] = v[i] scaled as dilate_scale scales [0, known_max] to 0..255.
+void scale_to_u8(const float* v, int n, float known_max, uint8_t* out);
+// out[i] = in[i] as a float (streaming stores when out is 64-byte aligned and
+// n a whole number of vectors).
+void u8_to_float(const uint8_t* in, int n, float* out);
+// out[i] = median of a[i], b[i], c[i].
+void median3_u8(const uint8_t* a, const uint8_t* b, const uint8_t* c, int n, uint8_t* out);
+
+// The kernels compiled for one instruction set (image_ops_kernels.inc and
+// image_ops_u8_kernels.inc: the same loops for baseline x86-64, AVX2 and
+// AVX-512, the same bits); the functions above use the ones of active_isa().
 struct ImageKernels {
   void (*dilate_scale)(const float* const* in, int count, int size, const Box& touched,
                        float* const* out, float known_max);
+  void (*dilate_scale_u8)(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
+                          uint8_t* out);
+  void (*dilate_u8)(uint8_t* plane, int size, const Box& touched, uint8_t* out);
+  void (*scale_to_u8)(const float* v, int n, float known_max, uint8_t* out);
+  void (*u8_to_float)(const uint8_t* in, int n, float* out);
+  void (*median3_u8)(const uint8_t* a, const uint8_t* b, const uint8_t* c, int n, uint8_t* out);
 };
 const ImageKernels& image_kernels(Isa isa);
 

@@ -301,8 +301,3 @@ void dilate_scale(const float* const* in, int count, int size, const Box& t, flo
 }
 
 }  // namespace
-
-const ImageKernels& kernels() {
-  static const ImageKernels k{&dilate_scale};
-  return k;
-}

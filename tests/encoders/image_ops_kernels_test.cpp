@@ -6,6 +6,7 @@
 // path when size * size is a multiple of 16) and into misaligned ones.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cstdint>
 #include <opencv2/imgproc.hpp>
@@ -108,6 +109,103 @@ TEST(ImageOpsKernels, DilateScaleMatchesDefinitionOnEveryIsa) {
         }
   }
   EXPECT_GT(compared, 100);
+}
+
+// The 8-bit path (one plane) against the same definition wherever it
+// applies, on every ISA: the bytes equal the float path's values, and the
+// input planes are left all zero; the cells scaled as a list and dilated
+// give the same bytes.
+TEST(ImageOpsKernels, DilateScaleU8MatchesDefinitionOnEveryIsa) {
+  std::mt19937 rng(test_seed() + 11);
+  std::vector<Isa> isas{Isa::Scalar};
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (cpu_supports(isa)) isas.push_back(isa);
+  int compared = 0, refused = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const int size = 5 + static_cast<int>(rng() % (image_ops::kMaxU8Size - 4));
+    const int p = size + 2;
+    int r0 = static_cast<int>(rng() % size), c0 = static_cast<int>(rng() % size);
+    int r1 = r0 + static_cast<int>(rng() % (size - r0)),
+        c1 = c0 + static_cast<int>(rng() % (size - c0));
+    if (trial % 10 == 0) r0 = c0 = 0, r1 = c1 = size - 1;  // refused: the whole image
+    if (trial % 10 == 1) r1 = r0, c1 = c0;
+    if (trial % 10 == 2) r0 = 0, r1 = size - 1, c0 = 2, c1 = size - 1;  // one column left out
+    const image_ops::Box box{r0, r1, c0, c1};
+    if (!image_ops::u8_applies(size, box)) {
+      ++refused;
+      continue;
+    }
+    std::vector<float> plane(p * p, 0.f);
+    float top = 0;
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c)
+        if (rng() % 4) {
+          const float v = trial % 3 ? std::uniform_real_distribution<float>(0, 1)(rng)
+                                    : static_cast<float>(rng() % 8) / 7.f;
+          plane[(r + 1) * p + c + 1] = v;
+          top = std::max(top, v);
+        }
+    const std::vector<float> want = reference({plane}, size)[0];
+    for (Isa isa : isas) {
+      const image_ops::ImageKernels& k = image_ops::image_kernels(isa);
+      std::vector<float> in = plane;
+      std::vector<uint8_t> plane8(image_ops::kU8PlaneBytes, 0), out(size * size + 64, 99);
+      k.dilate_scale_u8(in.data(), size, box, top, plane8.data(), out.data());
+      for (int i = 0; i < size * size; ++i)
+        ASSERT_EQ(static_cast<float>(out[i]), want[i])
+            << isa_name(isa) << " trial " << trial << " size " << size << " pixel " << i;
+      ASSERT_EQ(std::count(in.begin(), in.end(), 0.f), static_cast<long>(in.size()))
+          << isa_name(isa) << " trial " << trial << ": input not cleared";
+      ASSERT_EQ(std::count(plane8.begin(), plane8.end(), 0), static_cast<long>(plane8.size()));
+      // The same from the cells as a list: scale_to_u8, placed, dilate_u8.
+      std::vector<float> values;
+      std::vector<int> at;
+      for (int r = r0; r <= r1; ++r)
+        for (int c = c0; c <= c1; ++c) {
+          values.push_back(plane[(r + 1) * p + c + 1]);
+          at.push_back((r + 1) * 64 + c + 1);
+        }
+      std::vector<uint8_t> bytes(values.size());
+      k.scale_to_u8(values.data(), static_cast<int>(values.size()), top, bytes.data());
+      for (size_t i = 0; i < at.size(); ++i) plane8[at[i]] = bytes[i];
+      std::vector<uint8_t> out2(size * size + 64, 77);
+      k.dilate_u8(plane8.data(), size, box, out2.data());
+      for (int i = 0; i < size * size; ++i)
+        ASSERT_EQ(out2[i], out[i]) << isa_name(isa) << " trial " << trial << " pixel " << i;
+      ASSERT_EQ(std::count(plane8.begin(), plane8.end(), 0), static_cast<long>(plane8.size()));
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100);
+  EXPECT_GT(refused, 10);
+}
+
+TEST(ImageOpsKernels, ByteToFloatAndMedianMatchScalarOnEveryIsa) {
+  std::mt19937 rng(test_seed() + 13);
+  std::vector<Isa> isas{Isa::Scalar};
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (cpu_supports(isa)) isas.push_back(isa);
+  for (int n : {1, 7, 15, 16, 17, 63, 64, 65, 100, 3600, 3601}) {
+    std::vector<uint8_t> a(n), b(n), c(n);
+    for (int i = 0; i < n; ++i) a[i] = rng(), b[i] = rng(), c[i] = rng();
+    for (Isa isa : isas)
+      for (int misalign : {0, 1}) {
+        std::vector<float> buf(n + 32, -1.f);
+        float* out = buf.data();
+        while (reinterpret_cast<uintptr_t>(out) % 64) ++out;
+        out += misalign;
+        image_ops::image_kernels(isa).u8_to_float(a.data(), n, out);
+        for (int i = 0; i < n; ++i) ASSERT_EQ(out[i], static_cast<float>(a[i])) << n << " " << i;
+        ASSERT_EQ(out[n], -1.f) << "wrote past the end";
+        std::vector<uint8_t> m(n);
+        image_ops::image_kernels(isa).median3_u8(a.data(), b.data(), c.data(), n, m.data());
+        for (int i = 0; i < n; ++i) {
+          uint8_t v[3] = {a[i], b[i], c[i]};
+          std::sort(v, v + 3);
+          ASSERT_EQ(m[i], v[1]) << isa_name(isa) << " n " << n << " i " << i;
+        }
+      }
+  }
 }
 
 }  // namespace

@@ -1,0 +1,84 @@
+// Body of the finish kernels (contract in finish_kernels.hpp), included once
+// per ISA inside its own namespace (finish_kernels.cpp, _avx2.cpp,
+// _avx512.cpp). Nothing from the standard library is used: an inline std
+// function instantiated with AVX-512 flags could be picked by the linker for
+// baseline code. The including file turns off fused multiply-add contraction.
+
+namespace {
+
+inline double abs_d(double x) { return x < 0 ? -x : x; }
+inline float max_f(float a, float b) { return a > b ? a : b; }
+
+float normal_values(const uint32_t* win, int n, const float* nx, const float* ny, const float* nz,
+                    const double R[3][3], float* m0, float* m1, float* m2) {
+  float top = 0.f;
+  int t = 0;
+#if defined(__AVX512F__)
+  // Eight lanes of doubles; the normals gathered as floats.
+  __m512d r[3][3];
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) r[k][j] = _mm512_set1_pd(R[k][j]);
+  __m256 vtop = _mm256_setzero_ps();
+  float* m[3] = {m0, m1, m2};
+  for (; t + 8 <= n; t += 8) {
+    const __m256i idx = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(win + t));
+    const __m512d x = _mm512_cvtps_pd(_mm256_i32gather_ps(nx, idx, 4));
+    const __m512d y = _mm512_cvtps_pd(_mm256_i32gather_ps(ny, idx, 4));
+    const __m512d z = _mm512_cvtps_pd(_mm256_i32gather_ps(nz, idx, 4));
+    for (int k = 0; k < 3; ++k) {
+      const __m512d d =
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r[k][0], x), _mm512_mul_pd(r[k][1], y)),
+                        _mm512_mul_pd(r[k][2], z));
+      const __m256 v = _mm512_cvtpd_ps(_mm512_abs_pd(d));
+      _mm256_storeu_ps(m[k] + t, v);
+      vtop = _mm256_max_ps(vtop, v);
+    }
+  }
+  alignas(32) float lanes[8];
+  _mm256_store_ps(lanes, vtop);
+  for (int i = 0; i < 8; ++i) top = max_f(top, lanes[i]);
+#elif defined(__AVX2__)
+  __m256d r[3][3];
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j) r[k][j] = _mm256_set1_pd(R[k][j]);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  __m128 vtop = _mm_setzero_ps();
+  float* m[3] = {m0, m1, m2};
+  for (; t + 4 <= n; t += 4) {
+    const __m128i idx = _mm_loadu_si128(reinterpret_cast<const __m128i*>(win + t));
+    const __m256d x = _mm256_cvtps_pd(_mm_i32gather_ps(nx, idx, 4));
+    const __m256d y = _mm256_cvtps_pd(_mm_i32gather_ps(ny, idx, 4));
+    const __m256d z = _mm256_cvtps_pd(_mm_i32gather_ps(nz, idx, 4));
+    for (int k = 0; k < 3; ++k) {
+      const __m256d d =
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r[k][0], x), _mm256_mul_pd(r[k][1], y)),
+                        _mm256_mul_pd(r[k][2], z));
+      const __m128 v = _mm256_cvtpd_ps(_mm256_andnot_pd(sign, d));
+      _mm_storeu_ps(m[k] + t, v);
+      vtop = _mm_max_ps(vtop, v);
+    }
+  }
+  alignas(16) float lanes[4];
+  _mm_store_ps(lanes, vtop);
+  for (int i = 0; i < 4; ++i) top = max_f(top, lanes[i]);
+#endif
+  for (; t < n; ++t) {
+    const uint32_t i = win[t];
+    const double x = nx[i], y = ny[i], z = nz[i];
+    const float a = static_cast<float>(abs_d(R[0][0] * x + R[0][1] * y + R[0][2] * z));
+    const float b = static_cast<float>(abs_d(R[1][0] * x + R[1][1] * y + R[1][2] * z));
+    const float c = static_cast<float>(abs_d(R[2][0] * x + R[2][1] * y + R[2][2] * z));
+    m0[t] = a;
+    m1[t] = b;
+    m2[t] = c;
+    top = max_f(top, max_f(a, max_f(b, c)));
+  }
+  return top;
+}
+
+}  // namespace
+
+const FinishKernels& kernels() {
+  static const FinishKernels k{&normal_values};
+  return k;
+}
