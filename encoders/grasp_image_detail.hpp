@@ -138,11 +138,12 @@ struct Workspace {
 // theirs in Projection). One 24-byte record per cell, so a
 // point's update touches one cache line per projection.
 struct CellAcc {
-  // (float bits of the squared distance) << 32 | input index: the largest
-  // key is the farthest point, at equal distance the later input point
-  // (PCL's order), in one unsigned comparison (squared distances are >= +0,
-  // and such floats order like their bits). Input indices of distinct points
-  // differ, so keys never tie.
+  // 2^63 | (float bits of the squared distance) << 32 | input index: the
+  // largest key is the farthest point, at equal distance the later input
+  // point (PCL's order), in one unsigned comparison (squared distances are
+  // >= +0, and such floats order like their bits). Input indices of distinct
+  // points differ, so keys never tie; bit 63 makes every point's key nonzero,
+  // so key 0 marks an untouched cell.
   uint64_t key;
   uint32_t win;    // the winner's point index
   uint32_t count;  // sum of weights; 0 = untouched

@@ -1,22 +1,27 @@
-// The float pre-filter of the grasp-image encoder's point pass (grasp_image.cpp,
-// the 12-, 3- and 4-channel images), written once (point_scan_kernels.inc)
-// and compiled for baseline x86-64 (4 lanes), AVX2 (8) and AVX-512 (16)
-// (point_scan_kernels*.cpp). It turns a contiguous range of cloud points into
-// an ordered list of events for the caller's accumulation:
+// The point pass of the grasp-image encoder (grasp_image.cpp, every image
+// kind), written once (point_scan_kernels.inc) and compiled for baseline
+// x86-64 (4 lanes), AVX2 (8) and AVX-512 (16) (point_scan_kernels*.cpp). It
+// turns contiguous ranges of cloud points into ready-to-use events, so that
+// the caller's loop is only the per-cell scatter update:
 //  * Fast: the point is inside the cuboid and no face or cell border is
-//    within float rounding; its raw cell indices and float heights are given.
-//  * Exact: the caller runs GPD's double arithmetic on it (near a border, or
-//    one of the last n % 4 points of the span).
-// Only points within the radius and inside the grown pre-filter box give
-// events (the box is 10 um wider than float rounding can matter, so the
-// exact tests reject every other point).
-// The events come in exactly the order of the encoder's original 4-lane SSE2
-// loop (per group of four points from the span's start: its Exact points,
-// then its Fast ones; the last n % 4 points at the end as Exact), so every
-// per-cell sum is accumulated in the same order and the images keep their
-// bits. All arithmetic is separate IEEE multiplies and adds (no fused
-// multiply-add), so every ISA gives the same events;
+//    within float rounding. Given: its point index, per projection its cell
+//    (row-major S x S, GPD's row flip, cell indices clamped to S - 1), the
+//    64-bit farthest-wins key (2^63 | (float bits of d^2) << 32 | input
+//    index: nonzero, so an accumulator's key 0 means untouched), its
+//    weight, and per projection weight * height value in double
+//    (double(weight) * (double(float height) * (1 / cuboid size))).
+//  * Exact: the caller runs GPD's double arithmetic on it (a face or cell
+//    border within float rounding). Given: point index and float d^2.
+//  * Neighbours (when asked, 15ch): every point within the radius, whether
+//    or not it is near the cuboid.
+// Only points within the radius and inside the grown pre-filter box give Fast
+// or Exact events (the box is 10 um wider than float rounding can matter, so
+// the exact tests reject every other point). Each of the three lists is in
+// point order (ranges in the order given). All arithmetic is separate IEEE
+// operations (no fused multiply-add), so every ISA gives the same events;
 // tests/encoders/point_scan_kernels_test compares them with a scalar model.
+// The caller accumulates per call the Fast events, then the Exact points it
+// keeps (appended to the Fast arrays): that order fixes the height sums.
 #pragma once
 
 #include <cstdint>
@@ -25,48 +30,61 @@
 
 namespace dome::grasp_detail {
 
-// One candidate's float constants (see FastSetup in grasp_image.cpp).
+// One candidate's constants (set up in grasp_image.cpp's encode_one).
 struct ScanSetup {
   const float* x;  // the cloud's coordinates (grid order)
   const float* y;
   const float* z;
-  float s[3];            // sample
-  float r2;              // squared neighbourhood radius (strict)
-  float R[3][3];         // world -> hand rows
-  float blo[3], bhi[3];  // pre-filter box (cuboid + closing region, grown)
-  float lo[3], hi[3];    // cuboid
-  float clo[3], chi[3];  // closing region
-  float k[3];            // cells per metre
-  int cell_axes;         // 2 (one projection) or 3
+  const uint32_t* weight;       // multiplicity per point
+  const uint32_t* input_index;  // position in the input per point (key tie-break)
+  float s[3];                   // sample
+  float r2;                     // squared neighbourhood radius (strict)
+  float R[3][3];                // world -> hand rows
+  float blo[3], bhi[3];         // pre-filter box (cuboid + closing region, grown)
+  float lo[3], hi[3];           // cuboid
+  float clo[3], chi[3];         // closing region
+  float k[3];                   // cells per metre
+  double iu[3];                 // 1 / cuboid size along x, y, z (height values)
+  int size;                     // S, cells per image side
+  int projections;              // 1 (projection 0 only) or 3
+  bool heights;                 // fill ScanEvents::height
+  bool neighbours;              // fill ScanEvents::neighbour
 };
 
-enum ScanKind : uint8_t { kScanFast = 0, kScanExact = 1 };
-
-// Events, one array per field; capacity: the ranges' total length + 16
-// (whole-vector stores may write up to 16 entries past the last event).
+// Event arrays, one per field; capacity of each: the call's total range
+// length + 16 (whole-vector stores may write up to 16 entries past the end).
 struct ScanEvents {
+  // Fast events.
   uint32_t* index;
-  uint8_t* kind;
-  float* d2;
-  int32_t* c[3];  // raw cell indices along hand x, y, z (Fast; not clamped)
-  float* h[3];    // hand coordinate minus the cuboid's low face (Fast)
+  int32_t* cell[3];  // projection p's cell (p < projections)
+  uint64_t* key;
+  uint32_t* weight;
+  double* height[3];  // projection p's weight * value (if heights)
+  // Exact events.
+  uint32_t* exact;
+  float* exact_d2;
+  // Points within the radius (if neighbours).
+  uint32_t* neighbour;
 };
 
-// Points [begin, end) of a span whose groups of four start at `begin` and
-// whose points from `tail` on are the span's remainder (tail = span start +
-// 4 * floor(n / 4) for the span's n points; a span may be given as several
-// ranges split at multiples of four from its start, each with the span's tail).
+// Bit 63 of every key (squared distances are >= +0, so their float bits
+// leave it free).
+constexpr uint64_t kScanKeyBit = uint64_t{1} << 63;
+
 struct ScanRange {
-  uint32_t begin, end, tail;
+  uint32_t begin, end;
+};
+
+struct ScanCounts {
+  int fast = 0, exact = 0, neighbours = 0;
+  uint64_t closing = 0;  // Fast-decided points inside the closing region
 };
 
 struct PointScanKernels {
   // The ranges in order (one call per candidate and buffer-full: the
-  // constants are set up once). Writes the events from `out` on (capacity:
-  // see ScanEvents); returns their number, and adds to `closing`
-  // the Fast points inside the closing region.
-  int (*scan)(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents out,
-              uint64_t& closing);
+  // constants are set up once). Writes the events from the start of `out`'s
+  // arrays and returns their numbers.
+  ScanCounts (*scan)(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents out);
 };
 
 const PointScanKernels& point_scan_kernels(Isa isa);

@@ -102,8 +102,65 @@ inline unsigned pop16(unsigned x) {
 
 inline int lowest(unsigned m) { return __builtin_ctz(m); }
 
-int scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents out,
-         uint64_t& closing) {
+// The height value's axis of projection p: u2, u0, u1 (docs/encoders.md).
+constexpr int kValueAxis[3] = {2, 0, 1};
+
+#if defined(__AVX512F__)
+// The Fast events of one vector (lanes `k`), by compression into whole-vector
+// stores at `n`.
+inline void emit_fast(const ScanSetup& s, const ScanEvents& out, int n, __mmask16 k, uint32_t i,
+                      vf d2, const vi cells[3], const vf hv[3]) {
+  // The points of a vector are contiguous: masked loads, no gathers.
+  const vi lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const vi idx = _mm512_maskz_compress_epi32(k, _mm512_add_epi32(lane, _mm512_set1_epi32(i)));
+  _mm512_storeu_si512(out.index + n, idx);
+  const vi w = _mm512_maskz_compress_epi32(k, _mm512_maskz_loadu_epi32(k, s.weight + i));
+  const vi ii = _mm512_maskz_compress_epi32(k, _mm512_maskz_loadu_epi32(k, s.input_index + i));
+  _mm512_storeu_si512(out.weight + n, w);
+  const vi db = _mm512_maskz_compress_epi32(k, _mm512_castps_si512(d2));
+  const vi keybit = _mm512_set1_epi64(static_cast<long long>(kScanKeyBit));
+  for (int h = 0; h < 2; ++h) {
+    const __m256i ih = h ? _mm512_extracti64x4_epi64(ii, 1) : _mm512_castsi512_si256(ii);
+    const __m256i dh = h ? _mm512_extracti64x4_epi64(db, 1) : _mm512_castsi512_si256(db);
+    _mm512_storeu_si512(out.key + n + 8 * h,
+                        _mm512_or_si512(_mm512_or_si512(_mm512_cvtepu32_epi64(ih), keybit),
+                                        _mm512_slli_epi64(_mm512_cvtepu32_epi64(dh), 32)));
+  }
+  const vi sm1 = _mm512_set1_epi32(s.size - 1), vs = _mm512_set1_epi32(s.size);
+  const vi c0 = _mm512_min_epi32(_mm512_maskz_compress_epi32(k, cells[0]), sm1);
+  const vi c1 = _mm512_min_epi32(_mm512_maskz_compress_epi32(k, cells[1]), sm1);
+  _mm512_storeu_si512(out.cell[0] + n,
+                      _mm512_add_epi32(_mm512_mullo_epi32(_mm512_sub_epi32(sm1, c0), vs), c1));
+  if (s.projections == 3) {
+    const vi c2 = _mm512_min_epi32(_mm512_maskz_compress_epi32(k, cells[2]), sm1);
+    const vi r2 = _mm512_mullo_epi32(_mm512_sub_epi32(sm1, c2), vs);
+    _mm512_storeu_si512(out.cell[1] + n, _mm512_add_epi32(r2, c1));
+    _mm512_storeu_si512(out.cell[2] + n, _mm512_add_epi32(r2, c0));
+  }
+  if (s.heights) {
+    const __m512d wd[2] = {_mm512_cvtepu32_pd(_mm512_castsi512_si256(w)),
+                           _mm512_cvtepu32_pd(_mm512_extracti64x4_epi64(w, 1))};
+    for (int p = 0; p < s.projections; ++p) {
+      const int a = kValueAxis[p];
+      const vf hc = _mm512_maskz_compress_ps(k, hv[a]);
+      const __m512d iu = _mm512_set1_pd(s.iu[a]);
+      const __m512d lo = _mm512_cvtps_pd(_mm512_castps512_ps256(hc));
+      const __m512d hi = _mm512_cvtps_pd(
+          _mm256_castsi256_ps(_mm512_extracti64x4_epi64(_mm512_castps_si512(hc), 1)));
+      _mm512_storeu_pd(out.height[p] + n, _mm512_mul_pd(wd[0], _mm512_mul_pd(lo, iu)));
+      _mm512_storeu_pd(out.height[p] + n + 8, _mm512_mul_pd(wd[1], _mm512_mul_pd(hi, iu)));
+    }
+  }
+}
+
+inline void emit_index(uint32_t* out, __mmask16 k, uint32_t i) {
+  const vi lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  _mm512_storeu_si512(out,
+                      _mm512_maskz_compress_epi32(k, _mm512_add_epi32(lane, _mm512_set1_epi32(i))));
+}
+#endif
+
+ScanCounts scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents out) {
   vf r[3][3], blo[3], bhi[3], flo[3], fhi[3], fclo[3], fchi[3], fk[3];
   for (int k = 0; k < 3; ++k) {
     for (int j = 0; j < 3; ++j) r[k][j] = vset(s.R[k][j]);
@@ -117,11 +174,11 @@ int scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents ou
   }
   const vf sx = vset(s.s[0]), sy = vset(s.s[1]), sz = vset(s.s[2]), r2 = vset(s.r2);
   const vf fm = vset(1e-6f), ffm = vset(2e-4f), ffm1 = vset(1.f - 2e-4f), zero = vset(0.f);
-  const int axes = s.cell_axes;
-  int n = 0;
+  const int axes = s.projections == 3 ? 3 : 2;
+  int nf = 0, ne = 0, nn = 0;
   uint64_t close = 0;
   for (int q = 0; q < nranges; ++q) {
-    const uint32_t begin = ranges[q].begin, end = ranges[q].end, tail = ranges[q].tail;
+    const uint32_t begin = ranges[q].begin, end = ranges[q].end;
     for (uint32_t i = begin; i < end; i += kLanes) {
       const int lanes =
           end - i < static_cast<uint32_t>(kLanes) ? static_cast<int>(end - i) : kLanes;
@@ -140,6 +197,14 @@ int scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents ou
       const vf d2 = vadd(vadd(vmul(dx, dx), vmul(dy, dy)), vmul(dz, dz));
       const unsigned mr = bits(lt(d2, r2)) & valid;
       if (!mr) continue;
+      if (s.neighbours) {
+#if defined(__AVX512F__)
+        emit_index(out.neighbour + nn, static_cast<__mmask16>(mr), i);
+        nn += static_cast<int>(pop16(mr));
+#else
+        for (unsigned m = mr; m; m &= m - 1) out.neighbour[nn++] = i + lowest(m);
+#endif
+      }
       vf hv[3];
       vm in_b = lt(d2, r2);
       for (int k = 0; k < 3; ++k) {
@@ -167,15 +232,22 @@ int scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents ou
         }
         hv[k] = a;  // the height values of Fast events
       }
-      // Lanes of the span's remainder (the original loop's scalar tail) take
-      // the exact path, after every group of four.
-      const unsigned tails =
-          i + lanes > tail ? (valid & ~((1u << (tail > i ? tail - i : 0)) - 1)) : 0u;
-      const unsigned m_tail = mb & tails;
-      const unsigned m_near = bits(near) & mb & ~tails;
-      const unsigned m_inside = bits(inside) & mb & ~m_near & ~tails;
-      close += pop16(bits(closing_box) & mb & ~m_near & ~tails);
-      if (!(m_near | m_inside | m_tail)) continue;
+      const unsigned m_near = bits(near) & mb;
+      const unsigned m_inside = bits(inside) & mb & ~m_near;
+      close += pop16(bits(closing_box) & mb & ~m_near);
+#if defined(__AVX512F__)
+      if (m_near) {
+        const __mmask16 k = static_cast<__mmask16>(m_near);
+        emit_index(out.exact + ne, k, i);
+        _mm512_storeu_ps(out.exact_d2 + ne, _mm512_maskz_compress_ps(k, d2));
+        ne += static_cast<int>(pop16(m_near));
+      }
+      if (m_inside) {
+        emit_fast(s, out, nf, static_cast<__mmask16>(m_inside), i, d2, cells, hv);
+        nf += static_cast<int>(pop16(m_inside));
+      }
+#else
+      if (!(m_near | m_inside)) continue;
       alignas(64) float d2s[kLanes], hs[3][kLanes];
       alignas(64) int32_t cs[3][kLanes];
       vstore(d2s, d2);
@@ -183,53 +255,45 @@ int scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEvents ou
         vstore(hs[k], hv[k]);
         if (k < axes) istore(cs[k], cells[k]);
       }
-      auto fast = [&](int l) {
-        out.index[n] = i + l;
-        out.kind[n] = kScanFast;
-        out.d2[n] = d2s[l];
-        for (int k = 0; k < 3; ++k) {
-          out.c[k][n] = k < axes ? cs[k][l] : 0;
-          out.h[k][n] = hs[k][l];
-        }
-        ++n;
-      };
-      auto exact = [&](int l) {
-        out.index[n] = i + l;
-        out.kind[n] = kScanExact;
-        out.d2[n] = d2s[l];
-        ++n;
-      };
-      if (!m_near) {
-#if defined(__AVX512F__)
-        // Compressed whole-vector stores (up to 16 lanes past the events).
-        const __mmask16 k = static_cast<__mmask16>(m_inside);
-        const vi lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-        _mm512_storeu_si512(out.index + n, _mm512_maskz_compress_epi32(
-                                               k, _mm512_add_epi32(lane, _mm512_set1_epi32(i))));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(out.kind + n), _mm_setzero_si128());
-        _mm512_storeu_ps(out.d2 + n, _mm512_maskz_compress_ps(k, d2));
-        for (int a = 0; a < 3; ++a) {
-          _mm512_storeu_ps(out.h[a] + n, _mm512_maskz_compress_ps(k, hv[a]));
-          _mm512_storeu_si512(out.c[a] + n, a < axes ? _mm512_maskz_compress_epi32(k, cells[a])
-                                                     : _mm512_setzero_si512());
-        }
-        n += static_cast<int>(pop16(m_inside));
-#else
-        for (unsigned m = m_inside; m; m &= m - 1) fast(lowest(m));
-#endif
-      } else {
-        // Per group of four: its exact points first (the original order).
-        for (int g = 0; g < kLanes; g += 4) {
-          const unsigned gm = 0xfu << g;
-          for (unsigned m = m_near & gm; m; m &= m - 1) exact(lowest(m));
-          for (unsigned m = m_inside & gm; m; m &= m - 1) fast(lowest(m));
-        }
+      for (unsigned m = m_near; m; m &= m - 1) {
+        const int l = lowest(m);
+        out.exact[ne] = i + l;
+        out.exact_d2[ne] = d2s[l];
+        ++ne;
       }
-      for (unsigned m = m_tail; m; m &= m - 1) exact(lowest(m));
+      const int S = s.size;
+      for (unsigned m = m_inside; m; m &= m - 1) {
+        const int l = lowest(m);
+        const uint32_t j = i + l;
+        const uint32_t w = s.weight[j];
+        uint32_t db;
+        __builtin_memcpy(&db, &d2s[l], sizeof db);
+        out.index[nf] = j;
+        out.weight[nf] = w;
+        out.key[nf] = kScanKeyBit | static_cast<uint64_t>(db) << 32 | s.input_index[j];
+        int32_t c[3] = {0, 0, 0};
+        for (int k = 0; k < axes; ++k) c[k] = cs[k][l] < S - 1 ? cs[k][l] : S - 1;
+        out.cell[0][nf] = (S - 1 - c[0]) * S + c[1];
+        if (s.projections == 3) {
+          out.cell[1][nf] = (S - 1 - c[2]) * S + c[1];
+          out.cell[2][nf] = (S - 1 - c[2]) * S + c[0];
+        }
+        if (s.heights)
+          for (int p = 0; p < s.projections; ++p) {
+            const int a = kValueAxis[p];
+            out.height[p][nf] = static_cast<double>(w) * (static_cast<double>(hs[a][l]) * s.iu[a]);
+          }
+        ++nf;
+      }
+#endif
     }
   }
-  closing += close;
-  return n;
+  ScanCounts res;
+  res.fast = nf;
+  res.exact = ne;
+  res.neighbours = nn;
+  res.closing = close;
+  return res;
 }
 
 }  // namespace

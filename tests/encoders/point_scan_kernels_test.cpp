@@ -1,15 +1,20 @@
 // The point-scan kernel on every instruction set against a scalar model of
-// its contract (the encoder's original 4-lane loop, one lane at a time): the
-// same events (kind, point, squared distance, cells, heights) in the same
-// order and the same closing count, on random clouds and hand frames, spans
-// of odd lengths and offsets, some points on cell borders and faces (the
-// exact path) and some outside the radius or the box.
+// its contract (one point at a time): the same Fast events (point, weight,
+// key, projection cells, weighted height values to the bit), Exact events
+// (point, squared distance), neighbours and closing count, in the same
+// order, on random clouds with random weights and input indices, random hand
+// frames, 1 or 3 projections, with and without heights and neighbours, calls
+// of several ranges of odd lengths and offsets, some points on cell borders
+// and faces (the exact path) and some outside the radius or the box.
 #include "dome/encoders/point_scan_kernels.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "test_util.hpp"
@@ -17,24 +22,21 @@
 namespace dome::test {
 namespace {
 
-using grasp_detail::kScanExact;
-using grasp_detail::kScanFast;
 using grasp_detail::ScanEvents;
 using grasp_detail::ScanSetup;
 
-struct Event {
-  uint32_t index;
-  int kind;
-  float d2;
-  int32_t c[3];
-  float h[3];
-  bool operator==(const Event& o) const {
-    if (index != o.index || kind != o.kind || d2 != o.d2) return false;
-    if (kind == kScanExact) return true;
-    for (int k = 0; k < 3; ++k)
-      if (c[k] != o.c[k] || h[k] != o.h[k]) return false;
-    return true;
-  }
+struct Fast {
+  uint32_t index, weight;
+  uint64_t key;
+  int32_t cell[3];
+  double height[3];
+};
+
+struct Events {
+  std::vector<Fast> fast;
+  std::vector<std::pair<uint32_t, float>> exact;
+  std::vector<uint32_t> neighbours;
+  uint64_t closing = 0;
 };
 
 // One lane of the original loop, in scalar float (no contraction on x86-64
@@ -63,7 +65,7 @@ Lane lane(const ScanSetup& s, uint32_t i) {
              std::fabs(cb) < 1e-6f;
     L.inside = L.inside && a > 0 && b > 0;
     L.closing = L.closing && ca > 0 && cb > 0;
-    if (k < s.cell_axes) {
+    if (k < (s.projections == 3 ? 3 : 2)) {
       const float f = a * s.k[k];
       L.cell[k] = static_cast<int32_t>(f);
       const float fr = f - static_cast<float>(L.cell[k]);
@@ -74,34 +76,38 @@ Lane lane(const ScanSetup& s, uint32_t i) {
   return L;
 }
 
-std::vector<Event> model(const ScanSetup& s, uint32_t begin, uint32_t end, uint32_t tail,
-                         uint64_t& closing) {
-  std::vector<Event> ev;
-  auto emit = [&](uint32_t i, const Lane& L, int kind) {
-    Event e{i, kind, L.d2, {0, 0, 0}, {0, 0, 0}};
-    if (kind == kScanFast)
-      for (int k = 0; k < 3; ++k) {
-        e.c[k] = k < s.cell_axes ? L.cell[k] : 0;
-        e.h[k] = L.a[k];
-      }
-    ev.push_back(e);
-  };
-  for (uint32_t g = begin; g < end && g < tail; g += 4) {
-    Lane L[4];
-    for (int l = 0; l < 4; ++l) L[l] = lane(s, g + l);
-    for (int l = 0; l < 4; ++l)
-      if (L[l].in_b && L[l].near) emit(g + l, L[l], kScanExact);
-    for (int l = 0; l < 4; ++l)
-      if (L[l].in_b && !L[l].near) {
-        if (L[l].inside) emit(g + l, L[l], kScanFast);
-        closing += L[l].closing;
-      }
-  }
-  for (uint32_t i = begin > tail ? begin : tail; i < end; ++i) {
+// The contract, one point at a time.
+void model(const ScanSetup& s, uint32_t begin, uint32_t end, Events& ev) {
+  const int S = s.size, axes = s.projections == 3 ? 3 : 2;
+  const int value_axis[3] = {2, 0, 1};
+  for (uint32_t i = begin; i < end; ++i) {
     const Lane L = lane(s, i);
-    if (L.in_b) emit(i, L, kScanExact);
+    if (s.neighbours && L.d2 < s.r2) ev.neighbours.push_back(i);
+    if (!L.in_b) continue;
+    if (L.near) {
+      ev.exact.push_back({i, L.d2});
+      continue;
+    }
+    ev.closing += L.closing;
+    if (!L.inside) continue;
+    Fast f{i, s.weight[i], 0, {0, 0, 0}, {0, 0, 0}};
+    uint32_t bits;
+    std::memcpy(&bits, &L.d2, sizeof bits);
+    f.key = uint64_t{1} << 63 | static_cast<uint64_t>(bits) << 32 | s.input_index[i];
+    int c[3] = {0, 0, 0};
+    for (int k = 0; k < axes; ++k) c[k] = std::min(L.cell[k], S - 1);
+    f.cell[0] = (S - 1 - c[0]) * S + c[1];
+    if (s.projections == 3) {
+      f.cell[1] = (S - 1 - c[2]) * S + c[1];
+      f.cell[2] = (S - 1 - c[2]) * S + c[0];
+    }
+    if (s.heights)
+      for (int p = 0; p < s.projections; ++p) {
+        const int a = value_axis[p];
+        f.height[p] = double(f.weight) * (double(L.a[a]) * s.iu[a]);
+      }
+    ev.fast.push_back(f);
   }
-  return ev;
 }
 
 TEST(PointScanKernels, SameEventsAsTheScalarModelOnEveryIsa) {
@@ -110,8 +116,8 @@ TEST(PointScanKernels, SameEventsAsTheScalarModelOnEveryIsa) {
   std::vector<Isa> isas{Isa::Scalar};
   for (Isa isa : {Isa::Avx2, Isa::Avx512})
     if (cpu_supports(isa)) isas.push_back(isa);
-  size_t fast = 0, exact = 0, spans = 0;
-  for (int trial = 0; trial < 40; ++trial) {
+  size_t fast = 0, exact = 0, neighbours = 0, spans = 0;
+  for (int trial = 0; trial < 80; ++trial) {
     // A hand frame: a random rotation (every fourth trial the identity, so
     // that grid points fall exactly on cell borders and faces).
     ScanSetup s{};
@@ -145,7 +151,11 @@ TEST(PointScanKernels, SameEventsAsTheScalarModelOnEveryIsa) {
       s.k[k] = 60.f / (s.hi[k] - s.lo[k]);
     }
     s.r2 = 0.07f * 0.07f;
-    s.cell_axes = trial % 2 ? 3 : 2;
+    s.size = 60;
+    for (int k = 0; k < 3; ++k) s.iu[k] = 1.0 / (double(s.hi[k]) - double(s.lo[k]));
+    s.projections = trial % 2 ? 3 : 1;
+    s.heights = trial % 3 != 0;
+    s.neighbours = trial % 5 < 2;
     // The cloud: around the sample, some on the 1 mm grid (cell borders when
     // the frame is the identity), some far outside.
     const int npts = 50 + static_cast<int>(rng() % 700);
@@ -160,58 +170,97 @@ TEST(PointScanKernels, SameEventsAsTheScalarModelOnEveryIsa) {
       y[i] = s.s[1] + p[1];
       z[i] = s.s[2] + p[2];
     }
+    // Weights (multiplicities) and input indices (a permutation).
+    std::vector<uint32_t> weight(npts), input(npts);
+    for (int i = 0; i < npts; ++i) {
+      weight[i] = rng() % 4 == 0 ? 1 + static_cast<uint32_t>(rng() % 5) : 1;
+      input[i] = static_cast<uint32_t>(i);
+    }
+    std::shuffle(input.begin(), input.end(), rng);
     s.x = x.data();
     s.y = y.data();
     s.z = z.data();
-    // Spans of random lengths, split into calls at multiples of four.
+    s.weight = weight.data();
+    s.input_index = input.data();
+    // Calls of several ranges of random lengths and offsets.
     uint32_t begin = static_cast<uint32_t>(rng() % 5);
     while (begin < static_cast<uint32_t>(npts)) {
-      const uint32_t end = std::min<uint32_t>(npts, begin + 1 + static_cast<uint32_t>(rng() % 90));
-      const uint32_t tail = begin + ((end - begin) & ~3u);
-      const uint32_t split = begin + 4 * static_cast<uint32_t>(rng() % ((end - begin) / 4 + 1));
-      uint64_t want_closing = 0;
-      std::vector<Event> want = model(s, begin, split, tail, want_closing);
-      {
-        const auto more = model(s, split, end, tail, want_closing);
-        want.insert(want.end(), more.begin(), more.end());
+      std::vector<grasp_detail::ScanRange> ranges;
+      Events want;
+      uint32_t total = 0;
+      const int nr = 1 + static_cast<int>(rng() % 4);
+      for (int q = 0; q < nr && begin < static_cast<uint32_t>(npts); ++q) {
+        const uint32_t end =
+            std::min<uint32_t>(npts, begin + 1 + static_cast<uint32_t>(rng() % 90));
+        ranges.push_back({begin, end});
+        model(s, begin, end, want);
+        total += end - begin;
+        begin = end + static_cast<uint32_t>(rng() % 3);
       }
       for (Isa isa : isas) {
         const auto& kern = grasp_detail::point_scan_kernels(isa);
-        const size_t cap = end - begin + 16;
-        std::vector<uint32_t> index(cap);
-        std::vector<uint8_t> kind(cap);
-        std::vector<float> d2(cap), h0(cap), h1(cap), h2(cap);
+        const size_t cap = total + 16;
+        std::vector<uint32_t> index(cap), w(cap), ex(cap), nb(cap);
         std::vector<int32_t> c0(cap), c1(cap), c2(cap);
-        std::vector<Event> got;
-        uint64_t closing = 0;
-        // The span as one or two ranges of one call (split at a multiple of four).
-        std::vector<grasp_detail::ScanRange> ranges;
-        for (auto [b, e] : {std::pair<uint32_t, uint32_t>{begin, split}, {split, end}})
-          if (b < e) ranges.push_back({b, e, tail});
-        const ScanEvents out{index.data(),
-                             kind.data(),
-                             d2.data(),
-                             {c0.data(), c1.data(), c2.data()},
-                             {h0.data(), h1.data(), h2.data()}};
-        const int n = kern.scan(s, ranges.data(), static_cast<int>(ranges.size()), out, closing);
-        for (int j = 0; j < n; ++j)
-          got.push_back(
-              Event{index[j], kind[j], d2[j], {c0[j], c1[j], c2[j]}, {h0[j], h1[j], h2[j]}});
-        ASSERT_EQ(got.size(), want.size()) << isa_name(isa) << " trial " << trial;
-        for (size_t j = 0; j < got.size(); ++j)
-          ASSERT_TRUE(got[j] == want[j]) << isa_name(isa) << " trial " << trial << " event " << j
-                                         << " point " << want[j].index;
-        ASSERT_EQ(closing, want_closing) << isa_name(isa) << " trial " << trial;
+        std::vector<uint64_t> key(cap);
+        std::vector<double> h0(cap), h1(cap), h2(cap);
+        std::vector<float> exd2(cap);
+        ScanEvents out{};
+        out.index = index.data();
+        out.cell[0] = c0.data();
+        out.cell[1] = c1.data();
+        out.cell[2] = c2.data();
+        out.key = key.data();
+        out.weight = w.data();
+        out.height[0] = h0.data();
+        out.height[1] = h1.data();
+        out.height[2] = h2.data();
+        out.exact = ex.data();
+        out.exact_d2 = exd2.data();
+        out.neighbour = nb.data();
+        const grasp_detail::ScanCounts r =
+            kern.scan(s, ranges.data(), static_cast<int>(ranges.size()), out);
+        const std::string at = std::string(isa_name(isa)) + " trial " + std::to_string(trial);
+        ASSERT_EQ(r.fast, static_cast<int>(want.fast.size())) << at;
+        ASSERT_EQ(r.exact, static_cast<int>(want.exact.size())) << at;
+        ASSERT_EQ(r.closing, want.closing) << at;
+        ASSERT_EQ(r.neighbours, static_cast<int>(want.neighbours.size())) << at;
+        for (int j = 0; j < r.fast; ++j) {
+          const Fast& f = want.fast[j];
+          ASSERT_EQ(index[j], f.index) << at << " event " << j;
+          ASSERT_EQ(w[j], f.weight) << at << " event " << j;
+          ASSERT_EQ(key[j], f.key) << at << " event " << j;
+          ASSERT_EQ(c0[j], f.cell[0]) << at << " event " << j;
+          if (s.projections == 3) {
+            ASSERT_EQ(c1[j], f.cell[1]) << at << " event " << j;
+            ASSERT_EQ(c2[j], f.cell[2]) << at << " event " << j;
+          }
+          if (s.heights) {
+            // Bit-identical doubles.
+            ASSERT_EQ(0, std::memcmp(&h0[j], &f.height[0], sizeof(double))) << at << " " << j;
+            if (s.projections == 3) {
+              ASSERT_EQ(0, std::memcmp(&h1[j], &f.height[1], sizeof(double))) << at << " " << j;
+              ASSERT_EQ(0, std::memcmp(&h2[j], &f.height[2], sizeof(double))) << at << " " << j;
+            }
+          }
+        }
+        for (int j = 0; j < r.exact; ++j) {
+          ASSERT_EQ(ex[j], want.exact[j].first) << at << " exact " << j;
+          ASSERT_EQ(exd2[j], want.exact[j].second) << at << " exact " << j;
+        }
+        for (int j = 0; j < r.neighbours; ++j) ASSERT_EQ(nb[j], want.neighbours[j]) << at;
       }
-      for (const Event& e : want) (e.kind == kScanFast ? fast : exact) += 1;
+      fast += want.fast.size();
+      exact += want.exact.size();
+      neighbours += want.neighbours.size();
       ++spans;
-      begin = end + static_cast<uint32_t>(rng() % 3);
     }
   }
   // The data exercised both paths.
   EXPECT_GT(fast, 1000u);
   EXPECT_GT(exact, 100u);
-  EXPECT_GT(spans, 200u);
+  EXPECT_GT(neighbours, 1000u);
+  EXPECT_GT(spans, 100u);
 }
 
 }  // namespace
