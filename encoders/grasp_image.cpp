@@ -6,8 +6,12 @@
 //    last point's m in its neighbourhood order, which is increasing distance
 //    from the sample, so each cell keeps the farthest point (float squared
 //    distance, as PCL's radius search sorts them);
-//  * height map and occlusion: per-cell means (order-free sums).
-// Then GPD's dilation and min-max scaling (image_ops). docs/encoders.md.
+//  * height map and occlusion: per-cell means (the height sums in double, in
+//    the point-scan kernel's event order, the same on every ISA; the
+//    occlusion's in exact fixed point).
+// The point pass is the per-ISA kernel of point_scan_kernels.hpp; the loop
+// here is only the per-cell scatter. Then GPD's dilation and min-max scaling
+// (image_ops). docs/encoders.md.
 #include "dome/encoders/grasp_image.hpp"
 
 #include <algorithm>
