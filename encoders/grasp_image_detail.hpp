@@ -132,6 +132,7 @@ struct Workspace {
   std::vector<int32_t> fin_pos;
   std::vector<float> fin_val[4];
   std::vector<uint8_t> fin_bytes, plane8, image8;
+  std::vector<uint8_t> occlusion8;  // the occlusion realizations' images and their median
 };
 
 // Per-cell accumulators of the projections (the occlusion channels keep

@@ -35,8 +35,8 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
       for (auto& v : ws.fin_val) v.resize(cap);
       ws.fin_bytes.resize(cap);
       ws.image8.resize(cap);
-      ws.plane8.assign(image_ops::kU8PlaneBytes, 0);
     }
+    if (ws.plane8.empty()) ws.plane8.assign(image_ops::kU8PlaneBytes, 0);  // kept all zero
     uint32_t* win = ws.fin_win.data();
     int32_t* pos = ws.fin_pos.data();  // (row + 1) * 64 + col + 1
     float* hv = ws.fin_val[3].data();

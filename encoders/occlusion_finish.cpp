@@ -16,8 +16,15 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
   const int R = job.realizations;
   Projection& pr = ws.proj[p];
   if (ws.plane_scratch.size() < static_cast<size_t>(pixels)) ws.plane_scratch.resize(pixels);
+  // The realizations' images as bytes (their values are the integers
+  // 0..255), each with the 64 bytes of slack of the 8-bit kernels.
+  const size_t stride = static_cast<size_t>(pixels) + 64;
+  if (!zero && ws.occlusion8.size() < stride * (R + 1)) {
+    ws.occlusion8.resize(stride * (R + 1));  // + the median
+  }
+  if (ws.plane8.empty()) ws.plane8.assign(image_ops::kU8PlaneBytes, 0);  // kept all zero
   for (int r = 0; r < R; ++r) {
-    float* img = R == 1 ? out : ws.images.data() + static_cast<size_t>(r) * pixels;
+    uint8_t* img8 = zero ? nullptr : ws.occlusion8.data() + r * stride;
     const image_ops::Box b = pr.sbox[r];
     if (b.r0 <= b.r1) {
       // The plane kernel runs on whole vectors of 8 cells where the row
@@ -27,25 +34,43 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
       const float top = occlusion_kernels().occlusion_plane(
           pr.sacc[r].data(), ws.count_shift, ws.inv_scale, S, b.r0, b.r1, c0, c0 + w - 1, plane,
           ws.plane_scratch.data());
-      const float* in = plane;
-      if (!zero) image_ops::dilate_scale(&in, 1, S, b, &img, top);
+      if (!zero && image_ops::u8_applies(S, b)) {
+        // Scaled, then dilated as bytes (the same values, see image_ops);
+        // the kernel clears the plane (its non-zero cells lie in b).
+        image_ops::dilate_scale_u8(plane, S, b, top, ws.plane8.data(), img8);
+        pr.sbox[r] = {1 << 30, -1, 1 << 30, -1};
+        continue;
+      }
+      if (!zero) {
+        // The grown box is the whole image: the float kernel.
+        float* img = ws.images.data();
+        const float* in = plane;
+        image_ops::dilate_scale(&in, 1, S, b, &img, top);
+        for (int i = 0; i < pixels; ++i) img8[i] = static_cast<uint8_t>(img[i]);
+      }
       // One span from the box's first to its last cell (the padding between
       // rows is 0 already).
       std::fill(plane + (b.r0 + 1) * P + c0 + 1, plane + (b.r1 + 1) * P + c0 + w + 1, 0.f);
     } else if (!zero) {
-      std::fill(img, img + pixels, 0.f);
+      std::fill(img8, img8 + pixels, uint8_t{0});
     }
     pr.sbox[r] = {1 << 30, -1, 1 << 30, -1};
   }
-  if (zero || R == 1) return;
-  const float* im = ws.images.data();
-  if (R == 3) {
-    occlusion_kernels().median3(im, im + pixels, im + 2 * pixels, pixels, out);
+  if (zero) return;
+  const uint8_t* im = ws.occlusion8.data();
+  if (R == 1) {
+    image_ops::u8_to_float(im, pixels, out);
     return;
   }
-  float v[kMaxRealizations];
+  if (R == 3) {
+    uint8_t* median = ws.occlusion8.data() + R * stride;
+    image_ops::median3_u8(im, im + stride, im + 2 * stride, pixels, median);
+    image_ops::u8_to_float(median, pixels, out);
+    return;
+  }
+  uint8_t v[kMaxRealizations];
   for (int i = 0; i < pixels; ++i) {
-    for (int r = 0; r < R; ++r) v[r] = im[static_cast<size_t>(r) * pixels + i];
+    for (int r = 0; r < R; ++r) v[r] = im[r * stride + i];
     std::nth_element(v, v + R / 2, v + R);
     out[i] = v[R / 2];
   }
