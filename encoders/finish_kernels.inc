@@ -76,9 +76,25 @@ float normal_values(const uint32_t* win, int n, const float* nx, const float* ny
   return top;
 }
 
+// Plain loops: the compiler vectorizes the reductions.
+void box_of(const int32_t* __restrict pos, int n, int box[4]) {
+  int r0 = 1 << 30, r1 = -1, c0 = 1 << 30, c1 = -1;
+  for (int t = 0; t < n; ++t) {
+    const int r = pos[t] >> 6, c = pos[t] & 63;
+    r0 = r < r0 ? r : r0;
+    r1 = r > r1 ? r : r1;
+    c0 = c < c0 ? c : c0;
+    c1 = c > c1 ? c : c1;
+  }
+  box[0] = r0 - 1;
+  box[1] = r1 - 1;
+  box[2] = c0 - 1;
+  box[3] = c1 - 1;
+}
+
 }  // namespace
 
 const FinishKernels& kernels() {
-  static const FinishKernels k{&normal_values};
+  static const FinishKernels k{&normal_values, &box_of};
   return k;
 }

@@ -126,13 +126,15 @@ struct Workspace {
   double inv_scale = 1.0;
   std::vector<double> steps;  // U_k
   // The end of a projection (grasp_image_finish.cpp): per touched cell its
-  // winning point, its place in a padded 8-bit plane and its value in each
-  // channel (3 normals, height); 8-bit scratch planes and images.
-  std::vector<uint32_t> fin_win;
-  std::vector<int32_t> fin_pos;
+  // winning point, its place in a padded plane of 64-pixel rows (per cell:
+  // pos_of), its value in each channel (3 normals, height) and the channels
+  // packed as bytes; the packed plane and image.
+  std::vector<uint32_t> fin_win, fin_packed, plane32, image32;
+  std::vector<int32_t> fin_pos, pos_of;
   std::vector<float> fin_val[4];
-  std::vector<uint8_t> fin_bytes, plane8, image8;
-  std::vector<uint8_t> occlusion8;  // the occlusion realizations' images and their median
+  // The occlusion channels (occlusion_finish.cpp): an 8-bit plane, the
+  // realizations' images and their median.
+  std::vector<uint8_t> plane8, occlusion8;
 };
 
 // Per-cell accumulators of the projections (the occlusion channels keep

@@ -33,59 +33,59 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
       ws.fin_win.resize(cap);
       ws.fin_pos.resize(cap);
       for (auto& v : ws.fin_val) v.resize(cap);
-      ws.fin_bytes.resize(cap);
-      ws.image8.resize(cap);
+      ws.fin_packed.resize(cap);
+      ws.image32.resize(cap);
+      ws.pos_of.resize(pixels);
+      for (int c = 0; c < pixels; ++c) ws.pos_of[c] = (c / S + 1) * 64 + c % S + 1;
     }
-    if (ws.plane8.empty()) ws.plane8.assign(image_ops::kU8PlaneBytes, 0);  // kept all zero
+    // Kept all zero between uses.
+    if (ws.plane32.empty()) ws.plane32.assign(image_ops::kPackedPlaneWords, 0);
     uint32_t* win = ws.fin_win.data();
     int32_t* pos = ws.fin_pos.data();  // (row + 1) * 64 + col + 1
     float* hv = ws.fin_val[3].data();
     // Pass 1: the cells' records (reset while their lines are at hand),
-    // their box and mean heights.
-    image_ops::Box box{S, -1, S, -1};
+    // their places and mean heights.
     float hmax = 0;
     for (int t = 0; t < ntouched; ++t) {
       const int cell = touched[t];
       const CellAcc a = acc[cell];
       acc[cell] = CellAcc{0, 0, 0, 0.0};
       win[t] = a.win;
-      const int r = ws.row_of[cell], c = ws.col_of[cell];
-      box.r0 = std::min(box.r0, r);
-      box.r1 = std::max(box.r1, r);
-      box.c0 = std::min(box.c0, c);
-      box.c1 = std::max(box.c1, c);
-      pos[t] = (r + 1) * 64 + c + 1;
+      pos[t] = ws.pos_of[cell];
       if (L.height) {
         const float h = 1.f - static_cast<float>(a.hsum / a.count);
         hv[t] = h;
         hmax = std::max(hmax, h);
       }
     }
-    // Pass 2 (vectors): the normal channels' values of the winners.
-    const float nmax = finish_kernels().normal_values(win, ntouched, cloud.nx(), cloud.ny(),
-                                                      cloud.nz(), st.R, ws.fin_val[0].data(),
-                                                      ws.fin_val[1].data(), ws.fin_val[2].data());
+    // Pass 2 (vectors): the box, the normal channels' values of the winners.
+    const FinishKernels& fk = finish_kernels();
+    int b[4];
+    fk.box_of(pos, ntouched, b);
+    const image_ops::Box box{b[0], b[1], b[2], b[3]};
+    const float nmax =
+        fk.normal_values(win, ntouched, cloud.nx(), cloud.ny(), cloud.nz(), st.R,
+                         ws.fin_val[0].data(), ws.fin_val[1].data(), ws.fin_val[2].data());
     const int nch = L.height ? 4 : 3;
     float* dst[4];
-    float top[4] = {nmax, nmax, nmax, hmax};  // the normals are scaled jointly
+    const float top[4] = {nmax, nmax, nmax, hmax};  // the normals are scaled jointly
     for (int k = 0; k < 3; ++k) dst[k] = channel(L.normal_ch[p] + k);
     if (L.height) dst[3] = channel(L.height_ch[p]);
+    const float* val[4] = {ws.fin_val[0].data(), ws.fin_val[1].data(), ws.fin_val[2].data(), hv};
     if (image_ops::u8_applies(S, box)) {
-      // Scaled cells, then dilated bytes: the same values (see image_ops).
-      uint8_t* bytes = ws.fin_bytes.data();
-      uint8_t* plane8 = ws.plane8.data();
-      for (int k = 0; k < nch; ++k) {
-        image_ops::scale_to_u8(ws.fin_val[k].data(), ntouched, top[k], bytes);
-        for (int t = 0; t < ntouched; ++t) plane8[pos[t]] = bytes[t];
-        image_ops::dilate_u8(plane8, S, box, ws.image8.data());
-        image_ops::u8_to_float(ws.image8.data(), pixels, dst[k]);
-      }
+      // The channels' scaled cells packed in 32-bit pixels, dilated as bytes:
+      // the same values (see image_ops).
+      uint32_t* packed = ws.fin_packed.data();
+      uint32_t* plane32 = ws.plane32.data();
+      image_ops::scale_pack(val, top, nch, ntouched, packed);
+      for (int t = 0; t < ntouched; ++t) plane32[pos[t]] = packed[t];
+      image_ops::dilate_packed(plane32, S, box, ws.image32.data());
+      image_ops::unpack_to_float(ws.image32.data(), pixels, nch, dst);
     } else {
       // Float planes (the grown box is the whole image).
       float* in[4] = {np[0], np[1], np[2], hp};
       for (int k = 0; k < nch; ++k)
-        for (int t = 0; t < ntouched; ++t)
-          in[k][(pos[t] >> 6) * P + (pos[t] & 63)] = ws.fin_val[k][t];
+        for (int t = 0; t < ntouched; ++t) in[k][(pos[t] >> 6) * P + (pos[t] & 63)] = val[k][t];
       const float* nin[3] = {np[0], np[1], np[2]};
       image_ops::dilate_scale(nin, 3, S, box, dst, nmax);
       if (L.height) {

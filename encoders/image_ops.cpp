@@ -104,16 +104,6 @@ void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, u
   k.dilate_scale_u8(in, size, touched, known_max, plane, out);
 }
 
-void dilate_u8(uint8_t* plane, int size, const Box& touched, uint8_t* out) {
-  static const ImageKernels& k = image_kernels(active_isa());
-  k.dilate_u8(plane, size, touched, out);
-}
-
-void scale_to_u8(const float* v, int n, float known_max, uint8_t* out) {
-  static const ImageKernels& k = image_kernels(active_isa());
-  k.scale_to_u8(v, n, known_max, out);
-}
-
 void u8_to_float(const uint8_t* in, int n, float* out) {
   static const ImageKernels& k = image_kernels(active_isa());
   k.u8_to_float(in, n, out);
@@ -122,6 +112,21 @@ void u8_to_float(const uint8_t* in, int n, float* out) {
 void median3_u8(const uint8_t* a, const uint8_t* b, const uint8_t* c, int n, uint8_t* out) {
   static const ImageKernels& k = image_kernels(active_isa());
   k.median3_u8(a, b, c, n, out);
+}
+
+void scale_pack(const float* const* v, const float* top, int count, int n, uint32_t* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.scale_pack(v, top, count, n, out);
+}
+
+void dilate_packed(uint32_t* plane, int size, const Box& touched, uint32_t* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.dilate_packed(plane, size, touched, out);
+}
+
+void unpack_to_float(const uint32_t* in, int n, int count, float* const* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.unpack_to_float(in, n, count, out);
 }
 
 const ImageKernels& image_kernels(Isa isa) {

@@ -55,10 +55,17 @@ bool u8_applies(int size, const Box& touched);
 // values in [0, known_max]; it is cleared (every float it read is 0 after).
 void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
                      uint8_t* out);
-// The dilation of an 8-bit plane whose non-zero cells lie in `touched`.
-void dilate_u8(uint8_t* plane, int size, const Box& touched, uint8_t* out);
-// out[i] = v[i] scaled as dilate_scale scales [0, known_max] to 0..255.
-void scale_to_u8(const float* v, int n, float known_max, uint8_t* out);
+// Up to four channels at once, packed in 32-bit pixels (channel k in byte
+// k, the others 0): a packed plane has rows of 64 pixels (kPackedPlaneWords
+// in all) and follows the 8-bit planes' rules; dilation is per byte.
+constexpr int kPackedPlaneWords = 64 * 66;
+// out[t] = sum over k < count of (v[k][t] scaled as dilate_scale scales
+// [0, top[k]] to 0..255) << 8k.
+void scale_pack(const float* const* v, const float* top, int count, int n, uint32_t* out);
+void dilate_packed(uint32_t* plane, int size, const Box& touched, uint32_t* out);
+// out[k][i] = byte k of in[i] as a float, k < count (streaming stores when
+// every out[k] is 64-byte aligned and n a whole number of vectors).
+void unpack_to_float(const uint32_t* in, int n, int count, float* const* out);
 // out[i] = in[i] as a float (streaming stores when out is 64-byte aligned and
 // n a whole number of vectors).
 void u8_to_float(const uint8_t* in, int n, float* out);
@@ -73,10 +80,11 @@ struct ImageKernels {
                        float* const* out, float known_max);
   void (*dilate_scale_u8)(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
                           uint8_t* out);
-  void (*dilate_u8)(uint8_t* plane, int size, const Box& touched, uint8_t* out);
-  void (*scale_to_u8)(const float* v, int n, float known_max, uint8_t* out);
   void (*u8_to_float)(const uint8_t* in, int n, float* out);
   void (*median3_u8)(const uint8_t* a, const uint8_t* b, const uint8_t* c, int n, uint8_t* out);
+  void (*scale_pack)(const float* const* v, const float* top, int count, int n, uint32_t* out);
+  void (*dilate_packed)(uint32_t* plane, int size, const Box& touched, uint32_t* out);
+  void (*unpack_to_float)(const uint32_t* in, int n, int count, float* const* out);
 };
 const ImageKernels& image_kernels(Isa isa);
 

@@ -66,6 +66,59 @@ inline void narrow(vf v, uint8_t* p) {
 }
 #endif
 
+// Four 8-bit channels packed in one 32-bit pixel (channel k in byte k).
+#if defined(__AVX512F__)
+typedef __m512i vi;
+inline vi to_int(vf v) { return _mm512_cvttps_epi32(v); }
+inline vi ior_shifted(vi acc, vi v, int k) {
+  return _mm512_or_si512(acc, _mm512_sll_epi32(v, _mm_cvtsi32_si128(8 * k)));
+}
+inline vi izero() { return _mm512_setzero_si512(); }
+inline void istore(uint32_t* p, vi v) { _mm512_storeu_si512(p, v); }
+inline vi iload(const uint32_t* p) { return _mm512_loadu_si512(p); }
+// Byte k of each pixel moved to its lane's low byte, the others zeroed.
+template <int K>
+inline vf channel_of(vi v) {
+  // Shuffles stay within 16-byte lanes: pixel i of a lane reads byte 4i + K.
+  const vi pick = _mm512_broadcast_i32x4(
+      _mm_setr_epi32(static_cast<int>(0x80808000u | K), static_cast<int>(0x80808004u | K),
+                     static_cast<int>(0x80808008u | K), static_cast<int>(0x8080800cu | K)));
+  return _mm512_cvtepi32_ps(_mm512_shuffle_epi8(v, pick));
+}
+#elif defined(__AVX2__)
+typedef __m256i vi;
+inline vi to_int(vf v) { return _mm256_cvttps_epi32(v); }
+inline vi ior_shifted(vi acc, vi v, int k) {
+  return _mm256_or_si256(acc, _mm256_sll_epi32(v, _mm_cvtsi32_si128(8 * k)));
+}
+inline vi izero() { return _mm256_setzero_si256(); }
+inline void istore(uint32_t* p, vi v) { _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), v); }
+inline vi iload(const uint32_t* p) {
+  return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+}
+template <int K>
+inline vf channel_of(vi v) {
+  // Shuffles stay within 16-byte lanes: pixel i of a lane reads byte 4i + K.
+  const vi pick = _mm256_broadcastsi128_si256(
+      _mm_setr_epi32(static_cast<int>(0x80808000u | K), static_cast<int>(0x80808004u | K),
+                     static_cast<int>(0x80808008u | K), static_cast<int>(0x8080800cu | K)));
+  return _mm256_cvtepi32_ps(_mm256_shuffle_epi8(v, pick));
+}
+#else
+typedef __m128i vi;
+inline vi to_int(vf v) { return _mm_cvttps_epi32(v); }
+inline vi ior_shifted(vi acc, vi v, int k) {
+  return _mm_or_si128(acc, _mm_sll_epi32(v, _mm_cvtsi32_si128(8 * k)));
+}
+inline vi izero() { return _mm_setzero_si128(); }
+inline void istore(uint32_t* p, vi v) { _mm_storeu_si128(reinterpret_cast<__m128i*>(p), v); }
+inline vi iload(const uint32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+template <int K>
+inline vf channel_of(vi v) {
+  return _mm_cvtepi32_ps(_mm_and_si128(_mm_srli_epi32(v, 8 * K), _mm_set1_epi32(255)));
+}
+#endif
+
 inline void zero_bytes(uint8_t* p, int n) {
   for (int j = 0; j < n; j += kBytes) bstore(p + j, bzero());  // may spill: see above
 }
@@ -123,11 +176,79 @@ void dilate_scale_u8(float* in, int size, const Box& t, float known_max, uint8_t
   dilate_bytes(plane, size, t, out);
 }
 
-void scale_to_u8(const float* v, int n, float known_max, uint8_t* out) {
-  const Scaler s = scaler_for(0.f, known_max);
+void scale_pack(const float* const* v, const float* top, int count, int n, uint32_t* out) {
+  Scaler s[4] = {scaler_for(0.f, 0.f), scaler_for(0.f, 0.f), scaler_for(0.f, 0.f),
+                 scaler_for(0.f, 0.f)};
+  for (int k = 0; k < count; ++k) s[k] = scaler_for(0.f, top[k]);
   int j = 0;
-  for (; j + kLanes <= n; j += kLanes) narrow(s(vload(v + j)), out + j);
-  for (; j < n; ++j) out[j] = static_cast<uint8_t>(scale_one(v[j], s.fa, s.fb));
+  for (; j + kLanes <= n; j += kLanes) {
+    vi acc = izero();
+    for (int k = 0; k < count; ++k) acc = ior_shifted(acc, to_int(s[k](vload(v[k] + j))), k);
+    istore(out + j, acc);
+  }
+  for (; j < n; ++j) {
+    uint32_t acc = 0;
+    for (int k = 0; k < count; ++k)
+      acc |= static_cast<uint32_t>(scale_one(v[k][j], s[k].fa, s[k].fb)) << (8 * k);
+    out[j] = acc;
+  }
+}
+
+void dilate_packed(uint32_t* plane, int size, const Box& t, uint32_t* out) {
+  const int g0 = max_i(0, t.r0 - 1), g1 = min_i(size - 1, t.r1 + 1);
+  constexpr int kPx = kBytes / 4;  // pixels per vector
+  // As dilate_bytes, on 32-bit pixels (each byte dilated on its own): rows
+  // of 64 pixels; whole vectors may spill past a row, overwritten later.
+  zero_bytes(reinterpret_cast<uint8_t*>(out), g0 * size * 4);
+  for (int r = g0; r <= g1; ++r) {
+    const uint8_t* a = reinterpret_cast<const uint8_t*>(plane + r * 64);
+    uint8_t* o = reinterpret_cast<uint8_t*>(out + r * size);
+    for (int j = 0; j < size; j += kPx) {
+      const uint8_t* q = a + 4 * j;
+      const vb c0 = bmax(bload(q), bmax(bload(q + 256), bload(q + 512)));
+      const vb c1 = bmax(bload(q + 4), bmax(bload(q + 260), bload(q + 516)));
+      const vb c2 = bmax(bload(q + 8), bmax(bload(q + 264), bload(q + 520)));
+      bstore(o + 4 * j, bmax(c0, bmax(c1, c2)));
+    }
+  }
+  for (int j = (g1 + 1) * size; j < size * size; ++j) out[j] = 0;
+  for (int r = t.r0; r <= t.r1; ++r)
+    zero_bytes(reinterpret_cast<uint8_t*>(plane + (r + 1) * 64), 256);
+}
+
+template <int C>
+inline void unpack_vector(vi v, float* const* out, int j, bool stream) {
+  const vf c[4] = {channel_of<0>(v), C > 1 ? channel_of<1>(v) : vset(0.f),
+                   C > 2 ? channel_of<2>(v) : vset(0.f), C > 3 ? channel_of<3>(v) : vset(0.f)};
+  for (int k = 0; k < C; ++k) stream ? vstream(out[k] + j, c[k]) : vstore(out[k] + j, c[k]);
+}
+
+template <int C>
+void unpack_channels(const uint32_t* in, int n, float* const* out) {
+  bool stream = n % kLanes == 0;
+  for (int k = 0; k < C; ++k) stream &= reinterpret_cast<unsigned long>(out[k]) % 64 == 0;
+  int j = 0;
+  if (stream) {
+    for (; j < n; j += kLanes) unpack_vector<C>(iload(in + j), out, j, true);
+    _mm_sfence();  // streaming stores are weakly ordered
+    return;
+  }
+  for (; j + kLanes <= n; j += kLanes) unpack_vector<C>(iload(in + j), out, j, false);
+  for (; j < n; ++j)
+    for (int k = 0; k < C; ++k) out[k][j] = static_cast<float>((in[j] >> (8 * k)) & 255u);
+}
+
+void unpack_to_float(const uint32_t* in, int n, int count, float* const* out) {
+  switch (count) {
+    case 1:
+      return unpack_channels<1>(in, n, out);
+    case 2:
+      return unpack_channels<2>(in, n, out);
+    case 3:
+      return unpack_channels<3>(in, n, out);
+    default:
+      return unpack_channels<4>(in, n, out);
+  }
 }
 
 void u8_to_float(const uint8_t* in, int n, float* out) {
@@ -158,7 +279,7 @@ void median3_u8(const uint8_t* a, const uint8_t* b, const uint8_t* c, int n, uin
 }  // namespace
 
 const ImageKernels& kernels() {
-  static const ImageKernels k{&dilate_scale, &dilate_scale_u8, &dilate_bytes,
-                              &scale_to_u8,  &u8_to_float,     &median3_u8};
+  static const ImageKernels k{&dilate_scale, &dilate_scale_u8, &u8_to_float,    &median3_u8,
+                              &scale_pack,   &dilate_packed,   &unpack_to_float};
   return k;
 }

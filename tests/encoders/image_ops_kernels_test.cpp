@@ -113,8 +113,7 @@ TEST(ImageOpsKernels, DilateScaleMatchesDefinitionOnEveryIsa) {
 
 // The 8-bit path (one plane) against the same definition wherever it
 // applies, on every ISA: the bytes equal the float path's values, and the
-// input planes are left all zero; the cells scaled as a list and dilated
-// give the same bytes.
+// input planes are left all zero.
 TEST(ImageOpsKernels, DilateScaleU8MatchesDefinitionOnEveryIsa) {
   std::mt19937 rng(test_seed() + 11);
   std::vector<Isa> isas{Isa::Scalar};
@@ -157,27 +156,74 @@ TEST(ImageOpsKernels, DilateScaleU8MatchesDefinitionOnEveryIsa) {
       ASSERT_EQ(std::count(in.begin(), in.end(), 0.f), static_cast<long>(in.size()))
           << isa_name(isa) << " trial " << trial << ": input not cleared";
       ASSERT_EQ(std::count(plane8.begin(), plane8.end(), 0), static_cast<long>(plane8.size()));
-      // The same from the cells as a list: scale_to_u8, placed, dilate_u8.
-      std::vector<float> values;
-      std::vector<int> at;
-      for (int r = r0; r <= r1; ++r)
-        for (int c = c0; c <= c1; ++c) {
-          values.push_back(plane[(r + 1) * p + c + 1]);
-          at.push_back((r + 1) * 64 + c + 1);
-        }
-      std::vector<uint8_t> bytes(values.size());
-      k.scale_to_u8(values.data(), static_cast<int>(values.size()), top, bytes.data());
-      for (size_t i = 0; i < at.size(); ++i) plane8[at[i]] = bytes[i];
-      std::vector<uint8_t> out2(size * size + 64, 77);
-      k.dilate_u8(plane8.data(), size, box, out2.data());
-      for (int i = 0; i < size * size; ++i)
-        ASSERT_EQ(out2[i], out[i]) << isa_name(isa) << " trial " << trial << " pixel " << i;
-      ASSERT_EQ(std::count(plane8.begin(), plane8.end(), 0), static_cast<long>(plane8.size()));
       ++compared;
     }
   }
   EXPECT_GT(compared, 100);
   EXPECT_GT(refused, 10);
+}
+
+// Up to four channels packed in 32-bit pixels: their cells scaled as a list,
+// placed, dilated and unpacked give each channel's definition, and the
+// packed plane is left all zero.
+TEST(ImageOpsKernels, PackedChannelsMatchDefinitionOnEveryIsa) {
+  std::mt19937 rng(test_seed() + 19);
+  std::vector<Isa> isas{Isa::Scalar};
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (cpu_supports(isa)) isas.push_back(isa);
+  int compared = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    const int size = 5 + static_cast<int>(rng() % (image_ops::kMaxU8Size - 4));
+    const int p = size + 2, count = 1 + static_cast<int>(rng() % 4);
+    const int r0 = static_cast<int>(rng() % size), c0 = static_cast<int>(rng() % size);
+    const int r1 = r0 + static_cast<int>(rng() % (size - r0)),
+              c1 = c0 + static_cast<int>(rng() % (size - c0));
+    const image_ops::Box box{r0, r1, c0, c1};
+    if (!image_ops::u8_applies(size, box)) continue;
+    // The cells as a list (about 3 in 4 of the box), a value per channel.
+    std::vector<int> at;
+    std::vector<std::vector<float>> values(count);
+    std::vector<std::vector<float>> planes(count, std::vector<float>(p * p, 0.f));
+    float top[4] = {0, 0, 0, 0};
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) {
+        if (rng() % 4 == 0) continue;
+        at.push_back((r + 1) * 64 + c + 1);
+        for (int k = 0; k < count; ++k) {
+          const float v = trial % 3 ? std::uniform_real_distribution<float>(0, 1)(rng)
+                                    : static_cast<float>(rng() % 8) / 7.f;
+          values[k].push_back(v);
+          planes[k][(r + 1) * p + c + 1] = v;
+          top[k] = std::max(top[k], v);
+        }
+      }
+    const int n = static_cast<int>(at.size());
+    if (n == 0) continue;
+    std::vector<const float*> v;
+    for (const auto& x : values) v.push_back(x.data());
+    for (Isa isa : isas) {
+      const image_ops::ImageKernels& k = image_ops::image_kernels(isa);
+      std::vector<uint32_t> packed(n), plane(image_ops::kPackedPlaneWords, 0),
+          img(size * size + 16, 0xdeadbeef);
+      k.scale_pack(v.data(), top, count, n, packed.data());
+      for (int t = 0; t < n; ++t) plane[at[t]] = packed[t];
+      k.dilate_packed(plane.data(), size, box, img.data());
+      ASSERT_EQ(std::count(plane.begin(), plane.end(), 0u), static_cast<long>(plane.size()));
+      std::vector<std::vector<float>> got(count, std::vector<float>(size * size + 16, -1.f));
+      std::vector<float*> dst;
+      for (auto& g : got) dst.push_back(g.data());
+      k.unpack_to_float(img.data(), size * size, count, dst.data());
+      for (int ch = 0; ch < count; ++ch) {
+        const std::vector<float> want = reference({planes[ch]}, size)[0];
+        for (int i = 0; i < size * size; ++i)
+          ASSERT_EQ(got[ch][i], want[i]) << isa_name(isa) << " trial " << trial << " channel " << ch
+                                         << " of " << count << " pixel " << i;
+        ASSERT_EQ(got[ch][size * size], -1.f) << "wrote past the end";
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 100);
 }
 
 TEST(ImageOpsKernels, ByteToFloatAndMedianMatchScalarOnEveryIsa) {
