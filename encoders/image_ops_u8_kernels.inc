@@ -119,8 +119,13 @@ inline vf channel_of(vi v) {
 }
 #endif
 
+// Whole vectors (may spill: see above). The empty asm keeps the loop as it
+// is: the compiler would call memset, which costs more than a short row.
 inline void zero_bytes(uint8_t* p, int n) {
-  for (int j = 0; j < n; j += kBytes) bstore(p + j, bzero());  // may spill: see above
+  for (int j = 0; j < n; j += kBytes) {
+    bstore(p + j, bzero());
+    __asm__("" : : "r"(p) : "memory");
+  }
 }
 
 // Scales padded float columns [j0, j0 + n) of one row to bytes (the same
@@ -162,7 +167,7 @@ void dilate_bytes(uint8_t* plane, int size, const Box& t, uint8_t* out) {
       bstore(out + r * size + j, bmax(c0, bmax(c1, c2)));
     }
   }
-  for (int j = (g1 + 1) * size; j < size * size; ++j) out[j] = 0;
+  zero_bytes(out + (g1 + 1) * size, (size - 1 - g1) * size);
   for (int r = t.r0; r <= t.r1; ++r) zero_bytes(plane + (r + 1) * 64, 64);
 }
 
@@ -211,7 +216,7 @@ void dilate_packed(uint32_t* plane, int size, const Box& t, uint32_t* out) {
       bstore(o + 4 * j, bmax(c0, bmax(c1, c2)));
     }
   }
-  for (int j = (g1 + 1) * size; j < size * size; ++j) out[j] = 0;
+  zero_bytes(reinterpret_cast<uint8_t*>(out + (g1 + 1) * size), (size - 1 - g1) * size * 4);
   for (int r = t.r0; r <= t.r1; ++r)
     zero_bytes(reinterpret_cast<uint8_t*>(plane + (r + 1) * 64), 256);
 }
