@@ -117,10 +117,12 @@ struct Workspace {
   // Occlusion scratch: the rays' points, the voxel box and its list of
   // marked voxels, the occluded voxels and one realization's cells.
   std::vector<float> ray_x, ray_y, ray_z;
-  std::vector<int32_t> ray_scratch, vlist, keep, q0, q1, q2, c0, c1, c2;
+  std::vector<int32_t> ray_scratch, vlist, keep, q0, q1, q2;
   std::vector<uint8_t> vox;
-  std::vector<uint64_t> vkey, vhash, a0, a1, a2;
-  std::vector<double> hx, hy, hz, vg;
+  std::vector<uint64_t> vkey, vhash;
+  std::vector<uint32_t> a0, a1, a2;
+  std::vector<float> hx, hy, hz, vg;
+  std::vector<double> corner;
   std::vector<float> plane_scratch;
   int count_shift = 48;  // of this candidate's packed occlusion accumulators
   double inv_scale = 1.0;

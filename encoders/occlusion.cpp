@@ -39,10 +39,11 @@ inline int jitter_shift(int realization) { return 64 - kTableBits * (realization
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
-// Quantiles of N(0,1) at (i + 0.5) / 1024, by bisection (once).
-const std::array<double, 1 << kTableBits>& normal_table() {
-  static const std::array<double, 1 << kTableBits> table = [] {
-    std::array<double, 1 << kTableBits> t{};
+// Quantiles of N(0,1) at (i + 0.5) / 1024, by bisection (once), rounded to
+// float: the jitter arithmetic is float.
+const std::array<float, 1 << kTableBits>& normal_table() {
+  static const std::array<float, 1 << kTableBits> table = [] {
+    std::array<float, 1 << kTableBits> t{};
     for (size_t i = 0; i < t.size(); ++i) {
       const double p = (i + 0.5) / t.size();
       double lo = -10, hi = 10;
@@ -50,7 +51,7 @@ const std::array<double, 1 << kTableBits>& normal_table() {
         const double mid = 0.5 * (lo + hi);
         (normal_cdf(mid) < p ? lo : hi) = mid;
       }
-      t[i] = 0.5 * (lo + hi);
+      t[i] = static_cast<float>(0.5 * (lo + hi));
     }
     return t;
   }();
@@ -84,20 +85,22 @@ namespace grasp_detail {
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
   const EncoderCloud& cloud = *job.cloud;
   const double h = job.voxel, inv_h = 1.0 / h;
-  const std::array<double, 1 << kTableBits>& table = normal_table();
+  const std::array<float, 1 << kTableBits>& table = normal_table();
   static const double gmax = [&table] {
     double g = 0;
-    for (double v : table) g = std::max(g, std::fabs(v));
+    for (float v : table) g = std::max(g, std::fabs(static_cast<double>(v)));
     return g;
   }();
   // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame, and per
   // hand axis a: the largest corner shift (reach) and the largest distance
   // from a marked position to its voxel's low corner (|trunc(q/h)h - q| < h
   // per world axis). Marks farther than both from the cuboid cannot matter.
-  double jh[3], reach[3], margin[3];
+  // (The jitter itself is float: reach covers its rounding, about 1e-9 m.)
+  float jh[3];
+  double reach[3], margin[3];
   for (int a = 0; a < 3; ++a) {
-    jh[a] = kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]);
-    reach[a] = gmax * std::fabs(jh[a]) + 1e-9;
+    jh[a] = static_cast<float>(kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]));
+    reach[a] = gmax * std::fabs(static_cast<double>(jh[a])) + 1e-7;
     // + 10 um: far above the rounding of the float ray clip.
     margin[a] = reach[a] + 1e-5 +
                 h * (std::fabs(st.R[a][0]) + std::fabs(st.R[a][1]) + std::fabs(st.R[a][2]));
@@ -112,8 +115,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     dims[k] = static_cast<int>(std::floor(whi[k] * inv_h)) + 1 - lat_lo[k] + 1;
   }
   const size_t nvox = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
-  // One byte per voxel of the box, all zero between candidates (the listed
-  // voxels are cleared below).
+  // One byte per voxel of the box, all zero between candidates (list_voxels
+  // resets it below).
   if (ws.vox.size() < nvox + 8) ws.vox.resize(nvox + 8, 0);
   const int ncam = static_cast<int>(cloud.cameras().size());
 
@@ -145,7 +148,7 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   rj.inv_h = inv_h;
   rj.u = ws.steps.data();
   rj.steps = K;
-  int slot = 0, listed = 0;
+  int slot = 0;
   for (int c = 0; c < ncam; ++c) {
     if (!((seen >> c) & 1u)) continue;
     const int this_slot = slot++;
@@ -182,31 +185,30 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     rj.slot = static_cast<uint8_t>(this_slot);
     const size_t need = (2 + static_cast<size_t>(K)) * rays + 16;
     if (ws.ray_scratch.size() < need) ws.ray_scratch.resize(need);
-    if (this_slot == 0) {
-      const size_t most = rays * K;
-      if (ws.vlist.size() < most) ws.vlist.resize(most);
-    }
-    listed += kern.mark_rays(rj, ws.vox.data(), ws.ray_scratch.data(), ws.vlist.data());
+    kern.mark_rays(rj, ws.vox.data(), ws.ray_scratch.data());
   }
+  // The occluded voxels (every active camera marked them); the box is reset.
+  if (ws.vlist.size() < nvox + 64) ws.vlist.resize(nvox + 64);
+  const int listed = kern.list_voxels(ws.vox.data(), static_cast<int>(nvox),
+                                      static_cast<uint8_t>(active), ws.vlist.data());
 
-  // The occluded voxels (first-mark order) that can reach the cuboid.
+  // The occluded voxels that can reach the cuboid.
   int m = listed;
   if (m == 0) return 0;
   if (static_cast<int>(ws.hx.size()) < m) {
     ws.keep.resize(4 * static_cast<size_t>(m));
+    ws.corner.resize(3 * static_cast<size_t>(m));
     for (auto* v : {&ws.hx, &ws.hy, &ws.hz}) v->resize(m);
     for (auto* v : {&ws.vkey, &ws.vhash}) v->resize(m);
   }
   if (ws.q0.empty()) {
-    for (auto* v : {&ws.q0, &ws.q1, &ws.q2, &ws.c0, &ws.c1, &ws.c2}) v->resize(kJitterBlock);
+    for (auto* v : {&ws.q0, &ws.q1, &ws.q2}) v->resize(kJitterBlock);
     for (auto* v : {&ws.a0, &ws.a1, &ws.a2}) v->resize(kJitterBlock);
     ws.vg.resize(kJitterBlock);
   }
   VoxelJob vj{};
   vj.idx = ws.vlist.data();
   vj.n = m;
-  vj.vox = ws.vox.data();
-  vj.want = static_cast<uint8_t>(active);
   for (int a = 0; a < 3; ++a) {
     vj.dims[a] = dims[a];
     vj.lat_lo[a] = lat_lo[a];
@@ -220,16 +222,19 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   vj.rhi[0] = st.x1 + reach[0];
   vj.rhi[1] = st.y1 + reach[1];
   vj.rhi[2] = st.z1 + reach[2];
-  m = kern.corners(vj, {ws.hx.data(), ws.hy.data(), ws.hz.data(), ws.vkey.data(), ws.keep.data()});
+  m = kern.corners(vj, {ws.hx.data(), ws.hy.data(), ws.hz.data(), ws.vkey.data(), ws.keep.data(),
+                        ws.corner.data()});
   if (m == 0) return 0;
 
   // Packed accumulators: no cell holds more than m points, so with
   // cbits >= bit width of m the count sits in the top cbits bits and the
-  // fixed-point value sum (each value < 1, scale 2^(64 - 2 cbits)) below.
+  // fixed-point value sum (each value < 1 + float rounding, scale 2^F,
+  // F = min(24, 63 - 2 cbits): a float value has 24 bits) below.
   int cbits = 16;
   while ((int64_t{1} << cbits) <= m) ++cbits;
   const int count_shift = 64 - cbits;
-  const double scale = std::ldexp(1.0, 64 - 2 * cbits);
+  const int fbits = std::min(24, 64 - 2 * cbits - 1);
+  const double scale = std::ldexp(1.0, fbits);
 
   JitterJob jj{};
   jj.hx = ws.hx.data();
@@ -239,19 +244,19 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   jj.n = m;
   for (int a = 0; a < 3; ++a) jj.jh[a] = jh[a];
   jj.table = table.data();
-  jj.x0 = st.x0;
-  jj.x1 = st.x1;
-  jj.y0 = st.y0;
-  jj.y1 = st.y1;
-  jj.z0 = st.z0;
-  jj.z1 = st.z1;
-  jj.k0 = st.k0;
-  jj.k1 = st.k1;
-  jj.k2 = st.k2;
-  jj.iu0 = st.iu0;
-  jj.iu1 = st.iu1;
-  jj.iu2 = st.iu2;
-  jj.scale = scale;
+  jj.x0 = static_cast<float>(st.x0);
+  jj.x1 = static_cast<float>(st.x1);
+  jj.y0 = static_cast<float>(st.y0);
+  jj.y1 = static_cast<float>(st.y1);
+  jj.z0 = static_cast<float>(st.z0);
+  jj.z1 = static_cast<float>(st.z1);
+  jj.k0 = static_cast<float>(st.k0);
+  jj.k1 = static_cast<float>(st.k1);
+  jj.k2 = static_cast<float>(st.k2);
+  jj.iu0 = static_cast<float>(st.iu0);
+  jj.iu1 = static_cast<float>(st.iu1);
+  jj.iu2 = static_cast<float>(st.iu2);
+  jj.scale = static_cast<float>(scale);
   jj.unit = uint64_t{1} << count_shift;
   jj.size = st.size;
   int32_t range[7];
@@ -269,9 +274,6 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
         ws.a0.data(),
         ws.a1.data(),
         ws.a2.data(),
-        ws.c0.data(),
-        ws.c1.data(),
-        ws.c2.data(),
         ws.vg.data(),
         range};
     kern.jitter(jj, jo);

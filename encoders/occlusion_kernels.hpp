@@ -36,16 +36,12 @@ struct RayJob {
 };
 
 // Listed voxels (indices in the voxel box, dims[0] fastest) -> their world
-// lattice keys and low corners in the hand frame, keeping only the occluded
-// ones (vox[idx] == want: every active camera marked them) whose corners lie
-// inside the hand-frame box [rlo, rhi] (the cuboid grown by the largest
-// jitter shift: the others cannot enter it in any realization). Resets
-// vox[idx] to 0 for every listed voxel.
+// lattice keys and low corners in the hand frame, keeping only those whose
+// corners lie inside the hand-frame box [rlo, rhi] (the cuboid grown by the
+// largest jitter shift: the others cannot enter it in any realization).
 struct VoxelJob {
   const int32_t* idx;
   int n;
-  uint8_t* vox;
-  uint8_t want;
   int dims[3];
   int lat_lo[3];
   double R[3][3], s[3], h;
@@ -53,31 +49,35 @@ struct VoxelJob {
 };
 
 struct VoxelOut {  // n entries each; the kept voxels first, in input order
-  double* hx;
-  double* hy;
-  double* hz;
+  // The corners in the hand frame, computed in double and rounded to float
+  // (the jitter works in float).
+  float* hx;
+  float* hy;
+  float* hz;
   uint64_t* key;
   int32_t* scratch;  // 4 n
+  double* corner;    // 3 n
 };
 
-// One jitter realization: each corner shifted by its quantile
+// One jitter realization, in float: each corner shifted by its quantile
 // g = table[(hash >> shift) & 1023] along jh; its cells in the three
 // projections, q_p = row * size + col, and the values e_z / size_z,
-// e_x / size_x, e_y / size_y of the three projections, added to the packed
-// accumulators acc_p[q_p] += unit + round(value * scale). Corners outside the
-// cuboid add nothing.
+// e_x / size_x, e_y / size_y of the three projections (as
+// trunc(value * scale), scale a power of two), added to the packed
+// accumulators acc_p[q_p] += unit + trunc(value * scale). Corners outside the
+// cuboid go to the dummy cells.
 struct JitterJob {
-  const double* hx;
-  const double* hy;
-  const double* hz;
+  const float* hx;
+  const float* hy;
+  const float* hz;
   const uint64_t* hash;
   int n;
-  int shift;            // bits of hash to drop (10 bits per realization)
-  double jh[3];         // corner shift per unit of the normal quantile
-  const double* table;  // 1024 normal quantiles
-  double x0, x1, y0, y1, z0, z1;
-  double k0, k1, k2, iu0, iu1, iu2;
-  double scale;   // fixed-point scale of a value (a power of two)
+  int shift;           // bits of hash to drop (10 bits per realization)
+  float jh[3];         // corner shift per unit of the normal quantile
+  const float* table;  // 1024 normal quantiles
+  float x0, x1, y0, y1, z0, z1;
+  float k0, k1, k2, iu0, iu1, iu2;
+  float scale;    // fixed-point scale of a value (a power of two, at most 2^24)
   uint64_t unit;  // one count (a power of two above any per-cell value sum)
   int size;
 };
@@ -85,18 +85,17 @@ struct JitterJob {
 constexpr int kJitterBlock = 256;
 
 struct JitterOut {
-  uint64_t* acc[3];  // size * size + 16 each (16 dummy cells, left 0)
+  // size * size + 16 each; the 16 dummy cells collect the corners outside
+  // the cuboid (their contents mean nothing and are never read).
+  uint64_t* acc[3];
   // Scratch, kJitterBlock each.
   int32_t* q0;
   int32_t* q1;
   int32_t* q2;
-  uint64_t* a0;
-  uint64_t* a1;
-  uint64_t* a2;
-  int32_t* c0;
-  int32_t* c1;
-  int32_t* c2;
-  double* g;
+  uint32_t* a0;
+  uint32_t* a1;
+  uint32_t* a2;
+  float* g;
   // Inside corners: min, max of the cell along hand x, y, z; their count.
   int32_t* range;  // 7
 };
@@ -104,10 +103,12 @@ struct JitterOut {
 struct OcclusionKernels {
   // Marks the voxels of job's rays in vox (dims[0] fastest; one slack byte
   // past the box, left 0) following the camera-slot rule; `scratch` holds at
-  // least (2 + steps) * n + 16 int32. Slot 0 appends every voxel it raises
-  // from 0 to 1 to `list` (first-mark order; room for n * steps entries) and
-  // returns their count; other slots return 0.
-  int (*mark_rays)(const RayJob& job, uint8_t* vox, int32_t* scratch, int32_t* list);
+  // least (2 + steps) * n + 16 int32.
+  void (*mark_rays)(const RayJob& job, uint8_t* vox, int32_t* scratch);
+  // Lists the voxels of the n-byte box vox that are at `want` (every
+  // camera's mark), in increasing order, and resets the whole box to 0;
+  // `list` has room for n + 64 entries. Returns their count.
+  int (*list_voxels)(uint8_t* vox, int n, uint8_t want, int32_t* list);
   // Returns the number of voxels kept (see VoxelJob).
   int (*corners)(const VoxelJob& job, const VoxelOut& out);
   // out[i] = splitmix64 finalizer of key[i] + salt.

@@ -21,7 +21,7 @@ inline uint64_t mix64(uint64_t z) {
   return z ^ (z >> 31);
 }
 
-int mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch, int32_t* list) {
+void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
   const int n = j.n;
   int32_t* __restrict kb = scratch;
   int32_t* __restrict ke = scratch + n;
@@ -93,18 +93,9 @@ int mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch, int32_t* list) {
     }
     total += m;
   }
-  int listed = 0;
   if (slot == 0) {
-    // The first (often only) camera lists each voxel the first time it is
-    // marked, branch-free; the dummy byte is held at 1 meanwhile so that it
-    // is never listed.
-    vox[dummy] = 1;
-    for (int t = 0; t < total; ++t) {
-      const int v = idx[t];
-      list[listed] = v;
-      listed += vox[v] == 0;
-      vox[v] = 1;
-    }
+    // The first (often only) camera: plain stores (no load on the path).
+    for (int t = 0; t < total; ++t) vox[idx[t]] = 1;
   } else {
     for (int t = 0; t < total; ++t) {
       uint8_t& v = vox[idx[t]];
@@ -112,15 +103,67 @@ int mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch, int32_t* list) {
     }
   }
   vox[dummy] = 0;
-  return listed;
+}
+
+// The voxels of the box at `want`, in increasing index order; every byte of
+// the box is reset to 0. Chunks without a mark are skipped after one test.
+int list_voxels(uint8_t* __restrict vox, int n, uint8_t want, int32_t* __restrict list) {
+  int c = 0, i = 0;
+#if defined(__AVX512F__)
+  const __m512i w = _mm512_set1_epi8(static_cast<char>(want));
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  for (; i + 64 <= n; i += 64) {
+    const __m512i v = _mm512_loadu_si512(vox + i);
+    if (!_mm512_test_epi8_mask(v, v)) continue;
+    _mm512_storeu_si512(vox + i, zero);
+    const uint64_t m = _mm512_cmpeq_epi8_mask(v, w);
+    // Four groups of 16: the positions of the marked bytes, packed to the
+    // front of a register (a plain data move), then stored whole (the list
+    // has 64 entries of room past its end).
+    for (int q = 0; q < 4; ++q) {
+      const __mmask16 mq = static_cast<__mmask16>(m >> (16 * q));
+      const __m512i pos = _mm512_add_epi32(iota, _mm512_set1_epi32(i + 16 * q));
+      _mm512_storeu_si512(list + c, _mm512_maskz_compress_epi32(mq, pos));
+      c += __builtin_popcount(mq);
+    }
+  }
+#elif defined(__AVX2__)
+  const __m256i w = _mm256_set1_epi8(static_cast<char>(want));
+  const __m256i zero = _mm256_setzero_si256();
+  for (; i + 32 <= n; i += 32) {
+    const __m256i v = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(vox + i));
+    if (_mm256_testz_si256(v, v)) continue;
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(vox + i), zero);
+    uint32_t m = static_cast<uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(v, w)));
+    for (; m; m &= m - 1) list[c++] = i + __builtin_ctz(m);
+  }
+#else
+  for (; i + 8 <= n; i += 8) {
+    uint64_t v;
+    __builtin_memcpy(&v, vox + i, 8);
+    if (!v) continue;
+    for (int b = 0; b < 8; ++b) {
+      list[c] = i + b;
+      c += vox[i + b] == want;
+      vox[i + b] = 0;
+    }
+  }
+#endif
+  for (; i < n; ++i) {
+    list[c] = i;
+    c += vox[i] == want;
+    vox[i] = 0;
+  }
+  return c;
 }
 
 int corners(const VoxelJob& j, const VoxelOut& o) {
   const int n = j.n;
   const int32_t* __restrict idx = j.idx;
-  double* __restrict hx = o.hx;
-  double* __restrict hy = o.hy;
-  double* __restrict hz = o.hz;
+  float* __restrict hx = o.hx;
+  float* __restrict hy = o.hy;
+  float* __restrict hz = o.hz;
   uint64_t* __restrict key = o.key;
   int32_t* __restrict keep = o.scratch;
   int32_t* __restrict xs = o.scratch + n;
@@ -148,68 +191,53 @@ int corners(const VoxelJob& j, const VoxelOut& o) {
     ys[i] = y + l1;
     zs[i] = z + l2;
   }
+  double* __restrict dx_ = o.corner;
+  double* __restrict dy_ = o.corner + n;
+  double* __restrict dz_ = o.corner + 2 * n;
   for (int i = 0; i < n; ++i) {
     const int gx = xs[i], gy = ys[i], gz = zs[i];
     // As occlusion.cpp's voxel_key.
     key[i] = (static_cast<uint64_t>(static_cast<uint32_t>(gx)) << 42) ^
              (static_cast<uint64_t>(static_cast<uint32_t>(gy)) << 21) ^
              static_cast<uint64_t>(static_cast<uint32_t>(gz));
-    // As Setup::to_hand of the corner (gx, gy, gz) * h.
+    // As Setup::to_hand of the corner (gx, gy, gz) * h, in double.
     const double dx = gx * h - s0, dy = gy * h - s1, dz = gz * h - s2;
-    const double a = r00 * dx + r01 * dy + r02 * dz;
-    const double b = r10 * dx + r11 * dy + r12 * dz;
-    const double c = r20 * dx + r21 * dy + r22 * dz;
-    hx[i] = a;
-    hy[i] = b;
-    hz[i] = c;
+    dx_[i] = r00 * dx + r01 * dy + r02 * dz;
+    dy_[i] = r10 * dx + r11 * dy + r12 * dz;
+    dz_[i] = r20 * dx + r21 * dy + r22 * dz;
   }
+  // The jitter takes the corners in float (a separate loop: mixed widths in
+  // the one above would not vectorize).
   for (int i = 0; i < n; ++i) {
-    const double a = hx[i], b = hy[i], c = hz[i];
+    const double a = dx_[i], b = dy_[i], c = dz_[i];
+    hx[i] = static_cast<float>(a);
+    hy[i] = static_cast<float>(b);
+    hz[i] = static_cast<float>(c);
     keep[i] = (a >= lo0) & (a <= hi0) & (b >= lo1) & (b <= hi1) & (c >= lo2) & (c <= hi2);
   }
   // Branch-free compaction (in place: the write index never passes the read
-  // one) of the voxels every camera marked that can reach the cuboid; every
-  // listed voxel's byte is reset.
-  uint8_t* vox = j.vox;
-  const uint8_t want = j.want;
-  int m = 0;
-  if (want == 1) {
-    // One camera: every listed voxel is at 1; no test (whose load would sit
-    // on the chain of write indices).
-    for (int i = 0; i < n; ++i) vox[idx[i]] = 0;
-    int i = 0;
+  // one) of the voxels that can reach the cuboid.
+  int m = 0, i = 0;
 #ifdef __AVX512F__
-    // Eight at a time with the compress instructions (plain data moves:
-    // the same result as the loop below). Storing eight lanes at m <= i only
-    // overwrites entries already loaded.
-    for (; i + 8 <= n; i += 8) {
-      const __m256i k8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(keep + i));
-      const __mmask8 mk = _mm256_test_epi32_mask(k8, k8);
-      const __m512d x = _mm512_maskz_compress_pd(mk, _mm512_loadu_pd(hx + i));
-      const __m512d y = _mm512_maskz_compress_pd(mk, _mm512_loadu_pd(hy + i));
-      const __m512d z = _mm512_maskz_compress_pd(mk, _mm512_loadu_pd(hz + i));
-      const __m512i kk = _mm512_maskz_compress_epi64(mk, _mm512_loadu_si512(key + i));
-      _mm512_storeu_pd(hx + m, x);
-      _mm512_storeu_pd(hy + m, y);
-      _mm512_storeu_pd(hz + m, z);
-      _mm512_storeu_si512(key + m, kk);
-      m += __builtin_popcount(mk);
-    }
-#endif
-    for (; i < n; ++i) {
-      const int k = keep[i];
-      hx[m] = hx[i];
-      hy[m] = hy[i];
-      hz[m] = hz[i];
-      key[m] = key[i];
-      m += k;
-    }
-    return m;
+  // Eight at a time with the compress instructions (plain data moves: the
+  // same result as the loop below). Storing eight lanes at m <= i only
+  // overwrites entries already loaded.
+  for (; i + 8 <= n; i += 8) {
+    const __m256i k8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(keep + i));
+    const __mmask8 mk = _mm256_test_epi32_mask(k8, k8);
+    const __m256 x = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hx + i));
+    const __m256 y = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hy + i));
+    const __m256 z = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hz + i));
+    const __m512i kk = _mm512_maskz_compress_epi64(mk, _mm512_loadu_si512(key + i));
+    _mm256_storeu_ps(hx + m, x);
+    _mm256_storeu_ps(hy + m, y);
+    _mm256_storeu_ps(hz + m, z);
+    _mm512_storeu_si512(key + m, kk);
+    m += __builtin_popcount(mk);
   }
-  for (int i = 0; i < n; ++i) {
-    const int v = idx[i];
-    const int k = keep[i] & (vox[v] == want);
-    vox[v] = 0;
+#endif
+  for (; i < n; ++i) {
+    const int k = keep[i];
     hx[m] = hx[i];
     hy[m] = hy[i];
     hz[m] = hz[i];
@@ -224,83 +252,91 @@ void hashes(const uint64_t* __restrict key, int n, uint64_t salt, uint64_t* __re
 }
 
 __attribute__((noinline)) void quantiles(const uint64_t* __restrict hash, int n, int shift,
-                                         const double* __restrict table, double* __restrict g) {
-  for (int i = 0; i < n; ++i) g[i] = table[(hash[i] >> shift) & 1023];
-}
-
-// The corners shifted by their quantiles g along jh (as occlusion_jitter):
-// their cells along hand x, y, z (c0 = -1 outside the cuboid) and values.
-__attribute__((noinline)) void shifted_cells(const JitterJob& j, int begin, int n,
-                                             const double* __restrict g, int32_t* __restrict c0,
-                                             int32_t* __restrict c1, int32_t* __restrict c2,
-                                             uint64_t* __restrict a0, uint64_t* __restrict a1,
-                                             uint64_t* __restrict a2) {
-  const int S = j.size;
-  const double* __restrict hx = j.hx + begin;
-  const double* __restrict hy = j.hy + begin;
-  const double* __restrict hz = j.hz + begin;
-  const double jh0 = j.jh[0], jh1 = j.jh[1], jh2 = j.jh[2];
-  const double x0 = j.x0, x1 = j.x1, y0 = j.y0, y1 = j.y1, z0 = j.z0, z1 = j.z1;
-  const double k0 = j.k0, k1 = j.k1, k2 = j.k2;
-  // Fixed point: v * scale + 2^52 rounds v * scale (< 2^52) to an integer in
-  // the low mantissa bits, exactly alike on every path.
-  const double iu0 = j.iu0 * j.scale, iu1 = j.iu1 * j.scale, iu2 = j.iu2 * j.scale;
-  const double magic = 4503599627370496.0;  // 2^52
-  const uint64_t unit = j.unit, magic_bits = 0x4330000000000000ull;
-  for (int i = 0; i < n; ++i) {
-    const double qx = hx[i] + g[i] * jh0;
-    const double qy = hy[i] + g[i] * jh1;
-    const double qz = hz[i] + g[i] * jh2;
-    // & rather than &&: every comparison is made, so the loop has no branch.
-    const bool inside = (qx > x0) & (qx < x1) & (qy > y0) & (qy < y1) & (qz > z0) & (qz < z1);
-    const double e0 = qx - x0, e1 = qy - y0, e2 = qz - z0;
-    // Occlusion points are Dome's own jittered points: plain truncation
-    // gives their cells (no border fallback). The voxels are within a few
-    // centimetres of the cuboid, so the conversions stay in range.
-    c0[i] = min_i(static_cast<int>(e0 * k0), S - 1) | -static_cast<int>(!inside);
-    c1[i] = min_i(static_cast<int>(e1 * k1), S - 1);
-    c2[i] = min_i(static_cast<int>(e2 * k2), S - 1);
-    // Outside corners add nothing (their values may be out of range).
-    const double f0 = inside ? e2 * iu2 + magic : magic;
-    const double f1 = inside ? e0 * iu0 + magic : magic;
-    const double f2 = inside ? e1 * iu1 + magic : magic;
-    const uint64_t add = inside ? unit : 0;
-    uint64_t b0, b1, b2;
-    __builtin_memcpy(&b0, &f0, 8);
-    __builtin_memcpy(&b1, &f1, 8);
-    __builtin_memcpy(&b2, &f2, 8);
-    a0[i] = add + (b0 - magic_bits);
-    a1[i] = add + (b1 - magic_bits);
-    a2[i] = add + (b2 - magic_bits);
+                                         const float* __restrict table, float* __restrict g) {
+  int i = 0;
+#if defined(__AVX512F__)
+  // A gather (plain loads: the same values as the loop below).
+  const __m128i sh = _mm_cvtsi32_si128(shift);
+  const __m512i low10 = _mm512_set1_epi32(1023);
+  for (; i + 16 <= n; i += 16) {
+    const __m512i h0 = _mm512_srl_epi64(_mm512_loadu_si512(hash + i), sh);
+    const __m512i h1 = _mm512_srl_epi64(_mm512_loadu_si512(hash + i + 8), sh);
+    const __m512i idx =
+        _mm512_and_si512(_mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(h0)),
+                                            _mm512_cvtepi64_epi32(h1), 1),
+                         low10);
+    _mm512_storeu_ps(g + i, _mm512_i32gather_ps(idx, table, 4));
   }
+#elif defined(__AVX2__)
+  const __m128i sh = _mm_cvtsi32_si128(shift);
+  const __m256i low10 = _mm256_set1_epi32(1023);
+  const __m256i pick = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+  for (; i + 8 <= n; i += 8) {
+    const __m256i h0 =
+        _mm256_srl_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(hash + i)), sh);
+    const __m256i h1 =
+        _mm256_srl_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(hash + i + 4)), sh);
+    // The low 32 bits of each 64-bit lane, in order.
+    const __m256i l0 = _mm256_permutevar8x32_epi32(h0, pick);
+    const __m256i l1 = _mm256_permutevar8x32_epi32(h1, pick);
+    const __m256i idx = _mm256_and_si256(_mm256_permute2x128_si256(l0, l1, 0x20), low10);
+    _mm256_storeu_ps(g + i, _mm256_i32gather_ps(table, idx, 4));
+  }
+#endif
+  for (; i < n; ++i) g[i] = table[(hash[i] >> shift) & 1023];
 }
 
-// Cells of the three projections, q_p = row * S + col, S * S + i % 16 for a
-// point outside (sixteen dummy cells in turn: one would chain every outside
-// point's update through one memory location), and the ranges of the cell
-// coordinates of the points inside.
-__attribute__((noinline)) void projection_cells(int n, int S, const int32_t* __restrict c0,
-                                                const int32_t* __restrict c1,
-                                                const int32_t* __restrict c2,
-                                                int32_t* __restrict q0, int32_t* __restrict q1,
-                                                int32_t* __restrict q2, int32_t* range) {
-  const int dummy = S * S;
+// The corners shifted by their quantiles g along jh (float, as
+// occlusion_jitter): the cells of the three projections, q_p = row * S +
+// col, or S * S + i % 16 for a point outside (sixteen dummy cells in turn:
+// one would chain every outside point's update through one memory
+// location), their values in fixed point (0 outside), and the ranges of the
+// cell coordinates of the points inside. All lanes 32 bits wide: one loop
+// vectorizes at full width.
+__attribute__((noinline)) void shifted_cells(const JitterJob& j, int begin, int n,
+                                             const float* __restrict g, int32_t* __restrict q0,
+                                             int32_t* __restrict q1, int32_t* __restrict q2,
+                                             uint32_t* __restrict a0, uint32_t* __restrict a1,
+                                             uint32_t* __restrict a2, int32_t* range) {
+  const int S = j.size, dummy = S * S, last = S - 1;
+  const float* __restrict hx = j.hx + begin;
+  const float* __restrict hy = j.hy + begin;
+  const float* __restrict hz = j.hz + begin;
+  const float jh0 = j.jh[0], jh1 = j.jh[1], jh2 = j.jh[2];
+  const float x0 = j.x0, x1 = j.x1, y0 = j.y0, y1 = j.y1, z0 = j.z0, z1 = j.z1;
+  const float k0 = j.k0, k1 = j.k1, k2 = j.k2;
+  // value * scale (a power of two, so the product is exact), truncated.
+  const float iu0 = j.iu0 * j.scale, iu1 = j.iu1 * j.scale, iu2 = j.iu2 * j.scale;
   int lo0 = range[0], hi0 = range[1], lo1 = range[2], hi1 = range[3], lo2 = range[4],
       hi2 = range[5], count = range[6];
   for (int i = 0; i < n; ++i) {
-    const int a = c0[i], b = c1[i], c = c2[i];
-    const bool inside = a >= 0;
+    const float qx = hx[i] + g[i] * jh0;
+    const float qy = hy[i] + g[i] * jh1;
+    const float qz = hz[i] + g[i] * jh2;
+    // & rather than &&: every comparison is made, so the loop has no branch.
+    const bool inside = (qx > x0) & (qx < x1) & (qy > y0) & (qy < y1) & (qz > z0) & (qz < z1);
+    const float e0 = qx - x0, e1 = qy - y0, e2 = qz - z0;
+    // Occlusion points are Dome's own jittered points: plain truncation
+    // gives their cells (no border fallback). The voxels are within a few
+    // centimetres of the cuboid, so the conversions stay in range.
+    const int t0 = static_cast<int>(e0 * k0), t1 = static_cast<int>(e1 * k1),
+              t2 = static_cast<int>(e2 * k2);
+    const int a = t0 < last ? t0 : last, b = t1 < last ? t1 : last, c = t2 < last ? t2 : last;
     const int d = dummy + (i & 15);
-    q0[i] = inside ? (S - 1 - a) * S + b : d;
-    q1[i] = inside ? (S - 1 - c) * S + b : d;
-    q2[i] = inside ? (S - 1 - c) * S + a : d;
+    q0[i] = inside ? (last - a) * S + b : d;
+    q1[i] = inside ? (last - c) * S + b : d;
+    q2[i] = inside ? (last - c) * S + a : d;
+    // Outside corners add nothing (their values may be out of range).
+    a0[i] = inside ? static_cast<uint32_t>(static_cast<int>(e2 * iu2)) : 0u;
+    a1[i] = inside ? static_cast<uint32_t>(static_cast<int>(e0 * iu0)) : 0u;
+    a2[i] = inside ? static_cast<uint32_t>(static_cast<int>(e1 * iu1)) : 0u;
     // Written as "x < m ? x : m" (min_i's operand order does not vectorize).
     const int am = inside ? a : S, bm = inside ? b : S, cm = inside ? c : S;
-    const int bx = inside ? b : -1, cx = inside ? c : -1;
+    const int ax = inside ? a : -1, bx = inside ? b : -1, cx = inside ? c : -1;
     lo0 = am < lo0 ? am : lo0;
     lo1 = bm < lo1 ? bm : lo1;
     lo2 = cm < lo2 ? cm : lo2;
-    hi0 = a > hi0 ? a : hi0;
+    hi0 = ax > hi0 ? ax : hi0;
     hi1 = bx > hi1 ? bx : hi1;
     hi2 = cx > hi2 ? cx : hi2;
     count += inside;
@@ -323,25 +359,28 @@ void jitter(const JitterJob& j, const JitterOut& o) {
   uint64_t* __restrict acc0 = o.acc[0];
   uint64_t* __restrict acc1 = o.acc[1];
   uint64_t* __restrict acc2 = o.acc[2];
+  const uint64_t unit = j.unit;
   // Blocks of kJitterBlock corners: the intermediate arrays stay in the L1
   // cache. Per block the quantiles first (a table lookup), then the
-  // geometry (simple loops vectorize where one would not), then the three
-  // scatters (integer adds: the order does not matter; points outside the
-  // cuboid add 0 to a dummy cell).
+  // geometry, then the three scatters (integer adds: the order does not
+  // matter; points outside the cuboid go to the dummy cells).
   for (int begin = 0; begin < j.n; begin += kJitterBlock) {
     const int n = min_i(kJitterBlock, j.n - begin);
     quantiles(j.hash + begin, n, j.shift, j.table, o.g);
-    shifted_cells(j, begin, n, o.g, o.c0, o.c1, o.c2, o.a0, o.a1, o.a2);
-    projection_cells(n, S, o.c0, o.c1, o.c2, o.q0, o.q1, o.q2, range);
+    shifted_cells(j, begin, n, o.g, o.q0, o.q1, o.q2, o.a0, o.a1, o.a2, range);
     const int32_t* __restrict q0 = o.q0;
     const int32_t* __restrict q1 = o.q1;
     const int32_t* __restrict q2 = o.q2;
-    const uint64_t* __restrict a0 = o.a0;
-    const uint64_t* __restrict a1 = o.a1;
-    const uint64_t* __restrict a2 = o.a2;
-    for (int i = 0; i < n; ++i) acc0[q0[i]] += a0[i];
-    for (int i = 0; i < n; ++i) acc1[q1[i]] += a1[i];
-    for (int i = 0; i < n; ++i) acc2[q2[i]] += a2[i];
+    const uint32_t* __restrict a0 = o.a0;
+    const uint32_t* __restrict a1 = o.a1;
+    const uint32_t* __restrict a2 = o.a2;
+    // One loop of three independent read-modify-writes (a third faster than
+    // three loops on the machine this was tuned on).
+    for (int i = 0; i < n; ++i) {
+      acc0[q0[i]] += unit + a0[i];
+      acc1[q1[i]] += unit + a1[i];
+      acc2[q2[i]] += unit + a2[i];
+    }
   }
 }
 
@@ -412,7 +451,7 @@ void median3(const float* __restrict a, const float* __restrict b, const float* 
 }  // namespace
 
 const OcclusionKernels& kernels() {
-  static const OcclusionKernels k{&mark_rays, &corners,         &hashes,
+  static const OcclusionKernels k{&mark_rays, &list_voxels,     &corners, &hashes,
                                   &jitter,    &occlusion_plane, &median3};
   return k;
 }

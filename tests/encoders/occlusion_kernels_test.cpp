@@ -90,7 +90,6 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
     }
     const size_t nvox = static_cast<size_t>(j.dims[0]) * j.dims[1] * j.dims[2];
     std::vector<int32_t> scratch((2 + K) * n + 16);
-    std::vector<int32_t> list(static_cast<size_t>(n) * K + 1);
     for (uint8_t slot : {0, 1}) {
       j.slot = slot;
       // Slot 1 starts from a random mix of 0, 1 and 2 (a second camera).
@@ -98,31 +97,67 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
       if (slot == 1)
         for (size_t v = 0; v < nvox; ++v) start[v] = static_cast<uint8_t>(rng() % 3);
       std::vector<uint8_t> want = start;
-      const int listed = ref.mark_rays(j, want.data(), scratch.data(), list.data());
+      ref.mark_rays(j, want.data(), scratch.data());
       if (n > 100) EXPECT_NE(want, start) << "no voxel marked: the test data miss the box";
       EXPECT_EQ(want[nvox], 0) << "the slack byte is left 0";
-      const std::vector<int32_t> want_list(list.begin(), list.begin() + listed);
-      if (slot == 0) {
-        // The list holds each marked voxel exactly once.
-        std::vector<int32_t> marked;
-        for (size_t v = 0; v < nvox; ++v)
-          if (want[v]) marked.push_back(static_cast<int32_t>(v));
-        std::vector<int32_t> sorted = want_list;
-        std::sort(sorted.begin(), sorted.end());
-        EXPECT_EQ(sorted, marked) << "n " << n;
-        for (size_t v = 0; v < nvox; ++v) EXPECT_LE(want[v], 1);
-      } else {
-        EXPECT_EQ(listed, 0);
-      }
+      // The definition: every step of every ray whose voxel lies in the box
+      // and whose hand-frame position is inside [elo, ehi] is marked (the
+      // kernel may mark more steps, never fewer).
+      // (Odd n claim a ray parallel to a face: there the clip differs.)
+      for (int i = 0; i < (n % 2 ? 0 : n); ++i)
+        for (int k = 0; k < K; ++k) {
+          const double q[3] = {x[i] + u[k] * ray[0], y[i] + u[k] * ray[1], z[i] + u[k] * ray[2]};
+          double hq[3];
+          bool in = true;
+          for (int a = 0; a < 3; ++a) {
+            hq[a] = R[a][0] * (q[0] - s[0]) + R[a][1] * (q[1] - s[1]) + R[a][2] * (q[2] - s[2]);
+            in = in && hq[a] > j.elo[a] + 1e-4 && hq[a] < j.ehi[a] - 1e-4;
+          }
+          int c[3];
+          for (int a = 0; a < 3; ++a) {
+            c[a] = static_cast<int>(q[a] * j.inv_h) - j.lat_lo[a];
+            in = in && c[a] >= 0 && c[a] < j.dims[a];
+          }
+          if (!in) continue;
+          const size_t v = (static_cast<size_t>(c[2]) * j.dims[1] + c[1]) * j.dims[0] + c[0];
+          const uint8_t expect = slot == 0 ? 1 : (start[v] == 1 ? 2 : start[v]);
+          ASSERT_EQ(want[v], expect) << "n " << n << " ray " << i << " step " << k;
+        }
       for (Isa isa : simd_isas()) {
         std::vector<uint8_t> got = start;
-        std::vector<int32_t> got_list(list.size(), -1);
-        const int got_listed = grasp_detail::occlusion_kernels(isa).mark_rays(
-            j, got.data(), scratch.data(), got_list.data());
+        grasp_detail::occlusion_kernels(isa).mark_rays(j, got.data(), scratch.data());
         EXPECT_EQ(got, want) << isa_name(isa) << " n " << n << " slot " << int(slot);
-        ASSERT_EQ(got_listed, listed) << isa_name(isa);
-        EXPECT_EQ(std::vector<int32_t>(got_list.begin(), got_list.begin() + listed), want_list)
-            << isa_name(isa) << " n " << n;
+      }
+    }
+  }
+}
+
+TEST(OcclusionKernels, ListVoxelsSameOnEveryIsaAndAsDefined) {
+  std::mt19937 rng(test_seed() + 3);
+  const OcclusionKernels& ref = grasp_detail::occlusion_kernels(Isa::Scalar);
+  for (int n : {0, 1, 7, 63, 64, 65, 1000, 50377}) {
+    for (uint8_t want : {1, 2}) {
+      // Sparse streaks of marks 0..2 (and whole empty chunks).
+      std::vector<uint8_t> box(n + 1, 0);
+      for (int i = 0; i < n; ++i)
+        if (rng() % 7 == 0 || (i / 64) % 5 == 1) box[i] = static_cast<uint8_t>(rng() % 3);
+      std::vector<int32_t> def;
+      for (int i = 0; i < n; ++i)
+        if (box[i] == want) def.push_back(i);
+      std::vector<uint8_t> vw = box;
+      std::vector<int32_t> list(n + 64, -1);
+      const int c = ref.list_voxels(vw.data(), n, want, list.data());
+      ASSERT_EQ(c, static_cast<int>(def.size())) << "n " << n;
+      EXPECT_EQ(std::vector<int32_t>(list.begin(), list.begin() + c), def) << "n " << n;
+      EXPECT_EQ(vw, std::vector<uint8_t>(n + 1, 0)) << "the box is reset";
+      for (Isa isa : simd_isas()) {
+        std::vector<uint8_t> vg = box;
+        std::vector<int32_t> got(n + 64, -1);
+        const int cg =
+            grasp_detail::occlusion_kernels(isa).list_voxels(vg.data(), n, want, got.data());
+        ASSERT_EQ(cg, c) << isa_name(isa) << " n " << n;
+        EXPECT_EQ(std::vector<int32_t>(got.begin(), got.begin() + c), def) << isa_name(isa);
+        EXPECT_EQ(vg, vw) << isa_name(isa);
       }
     }
   }
@@ -131,28 +166,22 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
 TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
   std::mt19937 rng(test_seed() + 1);
   const OcclusionKernels& ref = grasp_detail::occlusion_kernels(Isa::Scalar);
-  std::vector<double> table(1024);
-  std::normal_distribution<double> normal(0, 1);
+  std::vector<float> table(1024);
+  std::normal_distribution<float> normal(0, 1);
   for (auto& t : table) t = normal(rng);
   for (int n : {1, 5, 17, 640, 3001, 20001}) {
     grasp_detail::VoxelJob vj{};
     vj.dims[0] = 61;  // odd sizes
     vj.dims[1] = 57;
     vj.dims[2] = 63;
-    // Distinct box indices in random order (a list of marked voxels), and
-    // marks 0..2 of which 2 means "occluded" (two cameras).
+    // Distinct box indices in random order (a list of occluded voxels).
     const int nbox = vj.dims[0] * vj.dims[1] * vj.dims[2];
     std::vector<int32_t> all(nbox);
     for (int v = 0; v < nbox; ++v) all[v] = v;
     std::shuffle(all.begin(), all.end(), rng);
     const std::vector<int32_t> idx(all.begin(), all.begin() + n);
-    // One camera (want 1: every listed voxel is at 1) or two (want 2).
-    const uint8_t occluded = (n == 640 || n == 20001) ? 1 : 2;
-    std::vector<uint8_t> vox(nbox + 1, 0);
-    for (int v : idx) vox[v] = occluded == 1 ? 1 : static_cast<uint8_t>(rng() % 8 ? 2 : 1);
     vj.idx = idx.data();
     vj.n = n;
-    vj.want = occluded;
     vj.lat_lo[0] = 70;
     vj.lat_lo[1] = -80;
     vj.lat_lo[2] = 140;
@@ -167,7 +196,7 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     }
     // The definition: integer division of the box index, the corner in the
     // hand frame, kept when inside [rlo, rhi].
-    std::vector<double> wx, wy, wz;
+    std::vector<float> wx, wy, wz;
     std::vector<uint64_t> wkey;
     for (int i = 0; i < n; ++i) {
       const int d01 = vj.dims[0] * vj.dims[1];
@@ -180,25 +209,25 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
         const double p0 = vj.R[a][0] * d[0], p1 = vj.R[a][1] * d[1], p2 = vj.R[a][2] * d[2];
         c[a] = p0 + p1 + p2;
       }
-      bool keep = vox[idx[i]] == occluded;
+      bool keep = true;
       for (int a = 0; a < 3; ++a) keep = keep && c[a] >= vj.rlo[a] && c[a] <= vj.rhi[a];
       if (!keep) continue;
-      wx.push_back(c[0]);
-      wy.push_back(c[1]);
-      wz.push_back(c[2]);
+      // Computed in double, handed on in float.
+      wx.push_back(static_cast<float>(c[0]));
+      wy.push_back(static_cast<float>(c[1]));
+      wz.push_back(static_cast<float>(c[2]));
       wkey.push_back((uint64_t(uint32_t(gx)) << 42) ^ (uint64_t(uint32_t(gy)) << 21) ^
                      uint64_t(uint32_t(gz)));
     }
     if (n > 100) EXPECT_GT(wx.size(), 0u) << "no corner kept: the test data miss the box";
     if (n > 100) EXPECT_LT(wx.size(), size_t(n)) << "every corner kept: the box test is idle";
-    std::vector<double> hx(n), hy(n), hz(n);
+    std::vector<float> hx(n), hy(n), hz(n);
     std::vector<uint64_t> key(n);
     std::vector<int32_t> keep(4 * n);
-    std::vector<uint8_t> vw = vox;
-    vj.vox = vw.data();
-    const int kept = ref.corners(vj, {hx.data(), hy.data(), hz.data(), key.data(), keep.data()});
+    std::vector<double> corner(3 * n);
+    const int kept =
+        ref.corners(vj, {hx.data(), hy.data(), hz.data(), key.data(), keep.data(), corner.data()});
     ASSERT_EQ(kept, static_cast<int>(wx.size()));
-    EXPECT_EQ(vw, std::vector<uint8_t>(nbox + 1, 0)) << "every listed voxel is reset";
     for (int i = 0; i < kept; ++i) {
       ASSERT_EQ(key[i], wkey[i]) << i;
       ASSERT_EQ(hx[i], wx[i]) << i;
@@ -208,17 +237,14 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     std::vector<uint64_t> hash(kept);
     ref.hashes(key.data(), kept, 0x9e3779b97f4a7c15ull, hash.data());
     for (Isa isa : simd_isas()) {
-      std::vector<double> gx(n), gy(n), gz(n);
+      std::vector<float> gx(n), gy(n), gz(n);
       std::vector<uint64_t> gk(n), gh(kept);
-      std::vector<uint8_t> vg = vox;
-      vj.vox = vg.data();
       const int got = grasp_detail::occlusion_kernels(isa).corners(
-          vj, {gx.data(), gy.data(), gz.data(), gk.data(), keep.data()});
-      EXPECT_EQ(vg, vw) << isa_name(isa);
+          vj, {gx.data(), gy.data(), gz.data(), gk.data(), keep.data(), corner.data()});
       ASSERT_EQ(got, kept) << isa_name(isa);
-      EXPECT_EQ(std::memcmp(gx.data(), hx.data(), 8 * kept), 0) << isa_name(isa);
-      EXPECT_EQ(std::memcmp(gy.data(), hy.data(), 8 * kept), 0) << isa_name(isa);
-      EXPECT_EQ(std::memcmp(gz.data(), hz.data(), 8 * kept), 0) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(gx.data(), hx.data(), 4 * kept), 0) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(gy.data(), hy.data(), 4 * kept), 0) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(gz.data(), hz.data(), 4 * kept), 0) << isa_name(isa);
       EXPECT_EQ(std::vector<uint64_t>(gk.begin(), gk.begin() + kept),
                 std::vector<uint64_t>(key.begin(), key.begin() + kept))
           << isa_name(isa);
@@ -234,33 +260,35 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     j.hash = hash.data();
     j.n = kept;
     j.shift = 44;
-    for (int a = 0; a < 3; ++a) j.jh[a] = 0.0009 * (vj.R[a][0] + vj.R[a][1] + vj.R[a][2]);
+    for (int a = 0; a < 3; ++a)
+      j.jh[a] = static_cast<float>(0.0009 * (vj.R[a][0] + vj.R[a][1] + vj.R[a][2]));
     j.table = table.data();
-    j.x0 = -0.02;
-    j.x1 = 0.04;
-    j.y0 = -0.05;
-    j.y1 = 0.05;
-    j.z0 = -0.02;
-    j.z1 = 0.02;
+    j.x0 = -0.02f;
+    j.x1 = 0.04f;
+    j.y0 = -0.05f;
+    j.y1 = 0.05f;
+    j.z0 = -0.02f;
+    j.z1 = 0.02f;
     j.size = 60;
-    j.k0 = 60 / 0.06;
-    j.k1 = 60 / 0.10;
-    j.k2 = 60 / 0.04;
-    j.iu0 = 1 / 0.06;
-    j.iu1 = 1 / 0.10;
-    j.iu2 = 1 / 0.04;
-    j.scale = std::ldexp(1.0, 32);
+    j.k0 = 60 / 0.06f;
+    j.k1 = 60 / 0.10f;
+    j.k2 = 60 / 0.04f;
+    j.iu0 = 1 / 0.06f;
+    j.iu1 = 1 / 0.10f;
+    j.iu2 = 1 / 0.04f;
+    j.scale = std::ldexp(1.0f, 24);
     j.unit = uint64_t{1} << 48;
+    const int cells = 60 * 60;
     struct Buffers {
       std::vector<uint64_t> acc[3];
-      std::vector<int32_t> q0, q1, q2, c0, c1, c2;
-      std::vector<uint64_t> a0, a1, a2;
-      std::vector<double> g;
+      std::vector<int32_t> q0, q1, q2;
+      std::vector<uint32_t> a0, a1, a2;
+      std::vector<float> g;
       int32_t range[7];
       Buffers() {
         const int B = grasp_detail::kJitterBlock;
         for (auto& a : acc) a.assign(60 * 60 + 16, 0);
-        for (auto* v : {&q0, &q1, &q2, &c0, &c1, &c2}) v->resize(B);
+        for (auto* v : {&q0, &q1, &q2}) v->resize(B);
         for (auto* v : {&a0, &a1, &a2}) v->resize(B);
         g.resize(B);
       }
@@ -272,31 +300,34 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
                 a0.data(),
                 a1.data(),
                 a2.data(),
-                c0.data(),
-                c1.data(),
-                c2.data(),
                 g.data(),
                 range};
       }
+      // The image cells (the 16 dummy cells past them collect the corners
+      // outside the cuboid).
+      std::vector<uint64_t> cells(int p) const {
+        return std::vector<uint64_t>(acc[p].begin(), acc[p].begin() + 60 * 60);
+      }
     };
-    // The definition, point by point: shift, cuboid test, cells, values.
+    // The definition, point by point in float: shift, cuboid test, cells,
+    // values truncated to 2^-24.
     std::vector<uint64_t> def[3];
-    for (auto& a : def) a.assign(60 * 60 + 16, 0);
+    for (auto& a : def) a.assign(cells, 0);
     int def_range[7] = {60, -1, 60, -1, 60, -1, 0};
     for (int i = 0; i < kept; ++i) {
-      const double g = table[(hash[i] >> 44) & 1023];
-      const double q[3] = {hx[i] + g * j.jh[0], hy[i] + g * j.jh[1], hz[i] + g * j.jh[2]};
+      const float g = table[(hash[i] >> 44) & 1023];
+      const float q[3] = {hx[i] + g * j.jh[0], hy[i] + g * j.jh[1], hz[i] + g * j.jh[2]};
       const bool in =
           q[0] > j.x0 && q[0] < j.x1 && q[1] > j.y0 && q[1] < j.y1 && q[2] > j.z0 && q[2] < j.z1;
       if (!in) continue;
-      const double e[3] = {q[0] - j.x0, q[1] - j.y0, q[2] - j.z0};
+      const float e[3] = {q[0] - j.x0, q[1] - j.y0, q[2] - j.z0};
       const int c[3] = {std::min(int(e[0] * j.k0), 59), std::min(int(e[1] * j.k1), 59),
                         std::min(int(e[2] * j.k2), 59)};
       const int cell[3] = {(59 - c[0]) * 60 + c[1], (59 - c[2]) * 60 + c[1],
                            (59 - c[2]) * 60 + c[0]};
-      const double v[3] = {e[2] * j.iu2, e[0] * j.iu0, e[1] * j.iu1};
+      const float v[3] = {e[2] * j.iu2, e[0] * j.iu0, e[1] * j.iu1};
       for (int p = 0; p < 3; ++p)
-        def[p][cell[p]] += j.unit + static_cast<uint64_t>(std::nearbyint(v[p] * j.scale));
+        def[p][cell[p]] += j.unit + static_cast<uint64_t>(std::trunc(v[p] * j.scale));
       for (int a = 0; a < 3; ++a) {
         def_range[2 * a] = std::min(def_range[2 * a], c[a]);
         def_range[2 * a + 1] = std::max(def_range[2 * a + 1], c[a]);
@@ -309,14 +340,14 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     ref.jitter(j, want.out());
     EXPECT_EQ(std::vector<int32_t>(want.range, want.range + 7),
               std::vector<int32_t>(def_range, def_range + 7));
-    for (int p = 0; p < 3; ++p) EXPECT_EQ(want.acc[p], def[p]) << "projection " << p;
+    for (int p = 0; p < 3; ++p) EXPECT_EQ(want.cells(p), def[p]) << "projection " << p;
     for (Isa isa : simd_isas()) {
       Buffers got;
       grasp_detail::occlusion_kernels(isa).jitter(j, got.out());
       EXPECT_EQ(std::vector<int32_t>(got.range, got.range + 7),
                 std::vector<int32_t>(want.range, want.range + 7));
       for (int p = 0; p < 3; ++p)
-        EXPECT_EQ(got.acc[p], want.acc[p]) << isa_name(isa) << " projection " << p;
+        EXPECT_EQ(got.cells(p), want.cells(p)) << isa_name(isa) << " projection " << p;
     }
   }
   // The plane: random packed counts and sums in a box with odd sizes.
