@@ -93,37 +93,51 @@ class EncoderCloud {
       a[k] = fa < 0 ? 0 : static_cast<int>(fa);
       b[k] = fb >= dims_[k] - 1 ? dims_[k] - 1 : static_cast<int>(fb);
     }
+    // Per box axis k, 1 / R_k0: multiplying instead of dividing moves a bound
+    // by ~1e-16 relative, far inside the 1e-9-cell slack below.
+    double inv[3];
+    bool flat[3];
+    for (int k = 0; k < 3; ++k) {
+      flat[k] = std::fabs(R[k][0]) < 1e-12;
+      inv[k] = flat[k] ? 0.0 : 1.0 / R[k][0];
+    }
     const double cell = 1.0 / inv_cell_;
+    const double x_lo = wlo[0] - s[0], x_hi = whi[0] - s[0];
+    const double x_org = s[0] - origin_[0];
     for (int iz = a[2]; iz <= b[2]; ++iz) {
       const double z0 = origin_[2] + iz * cell - s[2], z1 = z0 + cell;
+      double zmn[3], zmx[3];
+      for (int k = 0; k < 3; ++k) {
+        zmn[k] = std::min(R[k][2] * z0, R[k][2] * z1);
+        zmx[k] = std::max(R[k][2] * z0, R[k][2] * z1);
+      }
       for (int iy = a[1]; iy <= b[1]; ++iy) {
         const double y0 = origin_[1] + iy * cell - s[1], y1 = y0 + cell;
-        double xmin = wlo[0] - s[0], xmax = whi[0] - s[0];
+        double xmin = x_lo, xmax = x_hi;
         bool empty = false;
-        for (int k = 0; k < 3 && !empty; ++k) {
+        for (int k = 0; k < 3; ++k) {
           // Range of R_k1 dy + R_k2 dz over the row's cross-section.
-          const double mn =
-              std::min(R[k][1] * y0, R[k][1] * y1) + std::min(R[k][2] * z0, R[k][2] * z1);
-          const double mx =
-              std::max(R[k][1] * y0, R[k][1] * y1) + std::max(R[k][2] * z0, R[k][2] * z1);
-          const double c = R[k][0];
+          const double mn = std::min(R[k][1] * y0, R[k][1] * y1) + zmn[k];
+          const double mx = std::max(R[k][1] * y0, R[k][1] * y1) + zmx[k];
           // Need R_k0 dx + mn <= hi_k and R_k0 dx + mx >= lo_k.
-          if (std::fabs(c) < 1e-12) {
-            empty = mn > hi[k] || mx < lo[k];
-          } else if (c > 0) {
-            xmax = std::min(xmax, (hi[k] - mn) / c);
-            xmin = std::max(xmin, (lo[k] - mx) / c);
+          if (flat[k]) {
+            empty = empty || mn > hi[k] || mx < lo[k];
+          } else if (inv[k] > 0) {
+            xmax = std::min(xmax, (hi[k] - mn) * inv[k]);
+            xmin = std::max(xmin, (lo[k] - mx) * inv[k]);
           } else {
-            xmin = std::max(xmin, (hi[k] - mn) / c);
-            xmax = std::min(xmax, (lo[k] - mx) / c);
+            xmin = std::max(xmin, (hi[k] - mn) * inv[k]);
+            xmax = std::min(xmax, (lo[k] - mx) * inv[k]);
           }
-          empty = empty || xmin > xmax;
         }
-        if (empty) continue;
-        const double fa = (xmin + s[0] - origin_[0]) * inv_cell_ - 1e-9;
-        const double fb = (xmax + s[0] - origin_[0]) * inv_cell_ + 1e-9;
-        const int ia = std::max(a[0], static_cast<int>(std::floor(fa)));
-        const int ib = std::min(b[0], static_cast<int>(std::floor(fb)));
+        if (empty || xmin > xmax) continue;
+        // Grid cells [ia, ib] along x (floor without a libm call: a bound
+        // below a[0] or above b[0] is clamped first).
+        const double fa = (xmin + x_org) * inv_cell_ - 1e-9;
+        const double fb = (xmax + x_org) * inv_cell_ + 1e-9;
+        if (!(fb >= a[0]) || !(fa < b[0] + 1)) continue;
+        const int ia = fa <= a[0] ? a[0] : static_cast<int>(fa);
+        const int ib = fb >= b[0] ? b[0] : static_cast<int>(fb);
         if (ia > ib) continue;
         const size_t row = (static_cast<size_t>(iz) * dims_[1] + iy) * dims_[0];
         const uint32_t begin = cell_start_[row + ia], end = cell_start_[row + ib + 1];

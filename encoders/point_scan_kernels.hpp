@@ -10,8 +10,10 @@
 //    index: nonzero, so an accumulator's key 0 means untouched), its
 //    weight, and per projection weight * height value in double
 //    (double(weight) * (double(float height) * (1 / cuboid size))).
-//  * Exact: the caller runs GPD's double arithmetic on it (a face or cell
-//    border within float rounding). Given: point index and float d^2.
+//  * Exact: the caller runs GPD's double arithmetic on it (a face of the
+//    cuboid or closing region within float rounding, or the point inside the
+//    cuboid with a cell border within float rounding). Given: point index and
+//    float d^2.
 //  * Neighbours (when asked, 15ch): every point within the radius, whether
 //    or not it is near the cuboid.
 // Only points within the radius and inside the grown pre-filter box give Fast

@@ -25,6 +25,7 @@ inline void istore(int32_t* p, vi v) { _mm512_storeu_si512(p, v); }
 inline vf vadd(vf a, vf b) { return _mm512_add_ps(a, b); }
 inline vf vsub(vf a, vf b) { return _mm512_sub_ps(a, b); }
 inline vf vmul(vf a, vf b) { return _mm512_mul_ps(a, b); }
+inline vf vmin(vf a, vf b) { return _mm512_min_ps(a, b); }
 inline vf vabs(vf a) {
   return _mm512_castsi512_ps(
       _mm512_and_si512(_mm512_castps_si512(a), _mm512_set1_epi32(0x7fffffff)));
@@ -53,6 +54,7 @@ inline void istore(int32_t* p, vi v) { _mm256_storeu_si256(reinterpret_cast<__m2
 inline vf vadd(vf a, vf b) { return _mm256_add_ps(a, b); }
 inline vf vsub(vf a, vf b) { return _mm256_sub_ps(a, b); }
 inline vf vmul(vf a, vf b) { return _mm256_mul_ps(a, b); }
+inline vf vmin(vf a, vf b) { return _mm256_min_ps(a, b); }
 inline vf vabs(vf a) {
   return _mm256_and_ps(a, _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff)));
 }
@@ -81,6 +83,7 @@ inline void istore(int32_t* p, vi v) { _mm_storeu_si128(reinterpret_cast<__m128i
 inline vf vadd(vf a, vf b) { return _mm_add_ps(a, b); }
 inline vf vsub(vf a, vf b) { return _mm_sub_ps(a, b); }
 inline vf vmul(vf a, vf b) { return _mm_mul_ps(a, b); }
+inline vf vmin(vf a, vf b) { return _mm_min_ps(a, b); }
 inline vf vabs(vf a) { return _mm_and_ps(a, _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff))); }
 inline vm lt(vf a, vf b) { return _mm_cmplt_ps(a, b); }
 inline vm gt(vf a, vf b) { return _mm_cmpgt_ps(a, b); }
@@ -92,8 +95,12 @@ inline vi cvtt(vf a) { return _mm_cvttps_epi32(a); }
 inline vf cvt(vi a) { return _mm_cvtepi32_ps(a); }
 #endif
 
-// Bits set in a 16-bit mask (no libgcc call on baseline x86-64).
+// Bits set in a 16-bit mask (the POPCNT instruction where the build enables
+// it, AVX2 / AVX-512; no libgcc call on baseline x86-64).
 inline unsigned pop16(unsigned x) {
+#if defined(__POPCNT__)
+  return static_cast<unsigned>(__builtin_popcount(x));
+#endif
   x = x - ((x >> 1) & 0x5555u);
   x = (x & 0x3333u) + ((x >> 2) & 0x3333u);
   x = (x + (x >> 4)) & 0x0f0fu;
@@ -205,36 +212,42 @@ ScanCounts scan(const ScanSetup& s, const ScanRange* ranges, int nranges, ScanEv
         for (unsigned m = mr; m; m &= m - 1) out.neighbour[nn++] = i + lowest(m);
 #endif
       }
+      // The box, face and border tests as minima of differences, one compare
+      // each (for finite floats without flush-to-zero, x - y > 0 exactly when
+      // x > y, and min(x, y) > 0 exactly when both are): a few vector
+      // operations instead of some thirty compares and mask operations.
       vf hv[3];
-      vm in_b = lt(d2, r2);
-      for (int k = 0; k < 3; ++k) {
+      for (int k = 0; k < 3; ++k)
         hv[k] = vadd(vadd(vmul(r[k][0], dx), vmul(r[k][1], dy)), vmul(r[k][2], dz));
-        in_b = m_and(in_b, m_and(gt(hv[k], blo[k]), lt(hv[k], bhi[k])));
-      }
-      const unsigned mb = bits(in_b) & valid;
+      vf box = vmin(vsub(hv[0], blo[0]), vsub(bhi[0], hv[0]));
+      for (int k = 1; k < 3; ++k) box = vmin(box, vmin(vsub(hv[k], blo[k]), vsub(bhi[k], hv[k])));
+      const unsigned mb = bits(gt(box, zero)) & mr;
       if (!mb) continue;
       // Faces and cell borders decided in float where rounding cannot matter;
       // the other lanes take the exact path.
-      vm near = m_none(), inside = in_b, closing_box = in_b;
+      vf face = vset(1.f), in = face, cl = face, border = face;
       vi cells[3] = {cvtt(zero), cvtt(zero), cvtt(zero)};
       for (int k = 0; k < 3; ++k) {
         const vf a = vsub(hv[k], flo[k]), b = vsub(fhi[k], hv[k]);
         const vf ca = vsub(hv[k], fclo[k]), cb = vsub(fchi[k], hv[k]);
-        near = m_or(near, m_or(m_or(lt(vabs(a), fm), lt(vabs(b), fm)),
-                               m_or(lt(vabs(ca), fm), lt(vabs(cb), fm))));
-        inside = m_and(inside, m_and(gt(a, zero), gt(b, zero)));
-        closing_box = m_and(closing_box, m_and(gt(ca, zero), gt(cb, zero)));
+        face = vmin(face, vmin(vmin(vabs(a), vabs(b)), vmin(vabs(ca), vabs(cb))));
+        in = vmin(in, vmin(a, b));
+        cl = vmin(cl, vmin(ca, cb));
         if (k < axes) {
           const vf f = vmul(a, fk[k]);
           cells[k] = cvtt(f);
           const vf fr = vsub(f, cvt(cells[k]));
-          near = m_or(near, m_and(inside, m_or(lt(fr, ffm), gt(fr, ffm1))));
+          // fr < 2e-4 or fr > 1 - 2e-4
+          border = vmin(border, vmin(vsub(fr, ffm), vsub(ffm1, fr)));
         }
         hv[k] = a;  // the height values of Fast events
       }
-      const unsigned m_near = bits(near) & mb;
-      const unsigned m_inside = bits(inside) & mb & ~m_near;
-      close += pop16(bits(closing_box) & mb & ~m_near);
+      const unsigned m_in = bits(gt(in, zero));
+      const unsigned near = bits(lt(face, fm)) | (m_in & bits(lt(border, zero)));
+      const unsigned closing_box = bits(gt(cl, zero));
+      const unsigned m_near = near & mb;
+      const unsigned m_inside = m_in & mb & ~m_near;
+      close += pop16(closing_box & mb & ~m_near);
 #if defined(__AVX512F__)
       if (m_near) {
         const __mmask16 k = static_cast<__mmask16>(m_near);

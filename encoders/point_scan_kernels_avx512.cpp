@@ -9,6 +9,8 @@
 namespace dome::grasp_detail::point_scan_avx512 {
 
 #pragma GCC optimize("fp-contract=off")
+// Every CPU with this ISA has POPCNT (pop16 in the kernel uses it).
+#pragma GCC target("popcnt")
 #include "point_scan_kernels.inc"
 
 }  // namespace dome::grasp_detail::point_scan_avx512

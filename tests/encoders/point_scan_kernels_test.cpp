@@ -58,6 +58,7 @@ Lane lane(const ScanSetup& s, uint32_t i) {
     L.in_b = L.in_b && hv[k] > s.blo[k] && hv[k] < s.bhi[k];
   }
   L.inside = L.closing = L.in_b;
+  bool border = false;
   for (int k = 0; k < 3; ++k) {
     const float a = hv[k] - s.lo[k], b = s.hi[k] - hv[k];
     const float ca = hv[k] - s.clo[k], cb = s.chi[k] - hv[k];
@@ -69,10 +70,12 @@ Lane lane(const ScanSetup& s, uint32_t i) {
       const float f = a * s.k[k];
       L.cell[k] = static_cast<int32_t>(f);
       const float fr = f - static_cast<float>(L.cell[k]);
-      L.near = L.near || (L.inside && (fr < 2e-4f || fr > 1.f - 2e-4f));
+      border = border || fr < 2e-4f || fr > 1.f - 2e-4f;
     }
     L.a[k] = a;
   }
+  // A cell border within float rounding matters for points inside the cuboid.
+  L.near = L.near || (L.inside && border);
   return L;
 }
 
