@@ -19,6 +19,9 @@ struct FinishKernels {
   // Returns the largest value written (0 if n == 0).
   float (*normal_values)(const uint32_t* win, int n, const float* nx, const float* ny,
                          const float* nz, const double R[3][3], float* m0, float* m1, float* m2);
+  // out[t] = 1 - float(hsum[t] / count[t]) (the mean height's channel value;
+  // count >= 1). Returns the largest value written (0 if n == 0).
+  float (*height_values)(const double* hsum, const uint32_t* count, int n, float* out);
   // The box of n >= 1 cells given as padded positions (row + 1) * 64 +
   // col + 1: box[0..3] = first row, last row, first column, last column.
   void (*box_of)(const int32_t* pos, int n, int box[4]);

@@ -76,6 +76,46 @@ float normal_values(const uint32_t* win, int n, const float* nx, const float* ny
   return top;
 }
 
+float height_values(const double* hsum, const uint32_t* count, int n, float* out) {
+  float top = 0.f;
+  int t = 0;
+#if defined(__AVX512F__)
+  __m256 vtop = _mm256_setzero_ps();
+  const __m256 one = _mm256_set1_ps(1.f);
+  for (; t + 8 <= n; t += 8) {
+    const __m512d c =
+        _mm512_cvtepu32_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(count + t)));
+    const __m256 h =
+        _mm256_sub_ps(one, _mm512_cvtpd_ps(_mm512_div_pd(_mm512_loadu_pd(hsum + t), c)));
+    _mm256_storeu_ps(out + t, h);
+    vtop = _mm256_max_ps(vtop, h);
+  }
+  alignas(32) float lanes[8];
+  _mm256_store_ps(lanes, vtop);
+  for (int i = 0; i < 8; ++i) top = max_f(top, lanes[i]);
+#elif defined(__AVX2__)
+  __m128 vtop = _mm_setzero_ps();
+  const __m128 one = _mm_set1_ps(1.f);
+  for (; t + 4 <= n; t += 4) {
+    // Counts below 2^31 (a cloud's weights): the signed conversion is exact.
+    const __m256d c =
+        _mm256_cvtepi32_pd(_mm_loadu_si128(reinterpret_cast<const __m128i*>(count + t)));
+    const __m128 h = _mm_sub_ps(one, _mm256_cvtpd_ps(_mm256_div_pd(_mm256_loadu_pd(hsum + t), c)));
+    _mm_storeu_ps(out + t, h);
+    vtop = _mm_max_ps(vtop, h);
+  }
+  alignas(16) float lanes[4];
+  _mm_store_ps(lanes, vtop);
+  for (int i = 0; i < 4; ++i) top = max_f(top, lanes[i]);
+#endif
+  for (; t < n; ++t) {
+    const float h = 1.f - static_cast<float>(hsum[t] / count[t]);
+    out[t] = h;
+    top = max_f(top, h);
+  }
+  return top;
+}
+
 // Plain loops: the compiler vectorizes the reductions.
 void box_of(const int32_t* __restrict pos, int n, int box[4]) {
   int r0 = 1 << 30, r1 = -1, c0 = 1 << 30, c1 = -1;
@@ -95,6 +135,6 @@ void box_of(const int32_t* __restrict pos, int n, int box[4]) {
 }  // namespace
 
 const FinishKernels& kernels() {
-  static const FinishKernels k{&normal_values, &box_of};
+  static const FinishKernels k{&normal_values, &height_values, &box_of};
   return k;
 }

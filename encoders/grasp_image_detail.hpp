@@ -128,10 +128,11 @@ struct Workspace {
   double inv_scale = 1.0;
   std::vector<double> steps;  // U_k
   // The end of a projection (grasp_image_finish.cpp): per touched cell its
-  // winning point, its place in a padded plane of 64-pixel rows (per cell:
-  // pos_of), its value in each channel (3 normals, height) and the channels
-  // packed as bytes; the packed plane and image.
-  std::vector<uint32_t> fin_win, fin_packed, plane32, image32;
+  // winning point, count and height sum, its place in a padded plane of
+  // 64-pixel rows (per cell: pos_of), its value in each channel (3 normals,
+  // height) and the channels packed as bytes; the packed plane and image.
+  std::vector<uint32_t> fin_win, fin_count, fin_packed, plane32, image32;
+  std::vector<double> fin_hsum;
   std::vector<int32_t> fin_pos, pos_of;
   std::vector<float> fin_val[4];
   // The occlusion channels (occlusion_finish.cpp): an 8-bit plane, the

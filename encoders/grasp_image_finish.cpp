@@ -34,6 +34,8 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
       ws.fin_pos.resize(cap);
       for (auto& v : ws.fin_val) v.resize(cap);
       ws.fin_packed.resize(cap);
+      ws.fin_hsum.resize(cap);
+      ws.fin_count.resize(cap);
       ws.image32.resize(cap);
       ws.pos_of.resize(pixels);
       for (int c = 0; c < pixels; ++c) ws.pos_of[c] = (c / S + 1) * 64 + c % S + 1;
@@ -43,23 +45,23 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
     uint32_t* win = ws.fin_win.data();
     int32_t* pos = ws.fin_pos.data();  // (row + 1) * 64 + col + 1
     float* hv = ws.fin_val[3].data();
-    // Pass 1: the cells' records (reset while their lines are at hand),
-    // their places and mean heights.
-    float hmax = 0;
+    // Pass 1: the cells' records (reset while their lines are at hand) and
+    // places.
+    double* hsum = ws.fin_hsum.data();
+    uint32_t* count = ws.fin_count.data();
     for (int t = 0; t < ntouched; ++t) {
       const int cell = touched[t];
       const CellAcc a = acc[cell];
       acc[cell] = CellAcc{0, 0, 0, 0.0};
       win[t] = a.win;
       pos[t] = ws.pos_of[cell];
-      if (L.height) {
-        const float h = 1.f - static_cast<float>(a.hsum / a.count);
-        hv[t] = h;
-        hmax = std::max(hmax, h);
-      }
+      hsum[t] = a.hsum;
+      count[t] = a.count;
     }
-    // Pass 2 (vectors): the box, the normal channels' values of the winners.
+    // Pass 2 (vectors): the box, the channels' values (the normals of the
+    // winners, the mean heights).
     const FinishKernels& fk = finish_kernels();
+    const float hmax = L.height ? fk.height_values(hsum, count, ntouched, hv) : 0.f;
     int b[4];
     fk.box_of(pos, ntouched, b);
     const image_ops::Box box{b[0], b[1], b[2], b[3]};

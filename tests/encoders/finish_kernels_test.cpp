@@ -1,6 +1,6 @@
-// The finish kernel (the normal channels' values of the cells' winners) on
-// every instruction set against its scalar definition, bit for bit, on
-// random normals, rotations and winner lists of odd lengths.
+// The finish kernels (the normal channels' values of the cells' winners, the
+// mean heights) on every instruction set against their scalar definitions,
+// bit for bit, on random data of odd lengths.
 #include "dome/encoders/finish_kernels.hpp"
 
 #include <gtest/gtest.h>
@@ -60,6 +60,35 @@ TEST(FinishKernels, NormalValuesMatchDefinitionOnEveryIsa) {
         m[k].pop_back();
         EXPECT_EQ(m[k], want[k]) << isa_name(isa) << " n " << n << " channel " << k;
       }
+    }
+  }
+}
+
+TEST(FinishKernels, HeightValuesMatchDefinitionOnEveryIsa) {
+  std::mt19937 rng(test_seed() + 23);
+  std::vector<Isa> isas{Isa::Scalar};
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (cpu_supports(isa)) isas.push_back(isa);
+  for (int n : {0, 1, 3, 4, 5, 7, 8, 9, 17, 100, 1001}) {
+    std::vector<double> hsum(n);
+    std::vector<uint32_t> count(n);
+    std::vector<float> want(n);
+    float top = 0;
+    for (int t = 0; t < n; ++t) {
+      count[t] = 1 + rng() % 40;
+      hsum[t] = count[t] * std::uniform_real_distribution<double>(0, 1)(rng);
+      want[t] = 1.f - static_cast<float>(hsum[t] / count[t]);
+      top = std::max(top, want[t]);
+    }
+    for (Isa isa : isas) {
+      std::vector<float> got(n + 1, -1.f);
+      EXPECT_EQ(
+          grasp_detail::finish_kernels(isa).height_values(hsum.data(), count.data(), n, got.data()),
+          top)
+          << isa_name(isa) << " n " << n;
+      EXPECT_EQ(got[n], -1.f) << "wrote past the end";
+      got.pop_back();
+      EXPECT_EQ(got, want) << isa_name(isa) << " n " << n;
     }
   }
 }
