@@ -74,9 +74,10 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
     for (int k = 0; k < 3; ++k) dst[k] = channel(L.normal_ch[p] + k);
     if (L.height) dst[3] = channel(L.height_ch[p]);
     const float* val[4] = {ws.fin_val[0].data(), ws.fin_val[1].data(), ws.fin_val[2].data(), hv};
-    if (image_ops::u8_applies(S, box)) {
-      // The channels' scaled cells packed in 32-bit pixels, dilated as bytes:
-      // the same values (see image_ops).
+    if (image_ops::u8_applies(S, box) ||
+        (S <= image_ops::kMaxU8Size && image_ops::has_untouched_neighbourhood(pos, ntouched, S))) {
+      // The minimum is 0. The channels' scaled cells packed in 32-bit
+      // pixels, dilated as bytes: the same values (see image_ops).
       uint32_t* packed = ws.fin_packed.data();
       uint32_t* plane32 = ws.plane32.data();
       image_ops::scale_pack(val, top, nch, ntouched, packed);
@@ -84,7 +85,8 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
       image_ops::dilate_packed(plane32, S, box, ws.image32.data());
       image_ops::unpack_to_float(ws.image32.data(), pixels, nch, dst);
     } else {
-      // Float planes (the grown box is the whole image).
+      // Float planes (every pixel's neighbourhood has a cell: the minimum is
+      // not known before the dilation).
       float* in[4] = {np[0], np[1], np[2], hp};
       for (int k = 0; k < nch; ++k)
         for (int t = 0; t < ntouched; ++t) in[k][(pos[t] >> 6) * P + (pos[t] & 63)] = val[k][t];

@@ -98,6 +98,18 @@ bool u8_applies(int size, const Box& t) {
   return t.r0 > 1 || t.c0 > 1 || t.r1 < size - 2 || t.c1 < size - 2;
 }
 
+bool has_untouched_neighbourhood(const int32_t* pos, int n, int size) {
+  // One 64-bit mask of touched columns per row, dilated with shifts and ORs.
+  uint64_t rows[kMaxU8Size + 2] = {};
+  for (int t = 0; t < n; ++t) rows[pos[t] >> 6] |= uint64_t{1} << (pos[t] & 63);
+  const uint64_t image = ((uint64_t{1} << size) - 1) << 1;  // padded columns 1..size
+  for (int r = 1; r <= size; ++r) {
+    const uint64_t m = rows[r - 1] | rows[r] | rows[r + 1];
+    if (((m | m << 1 | m >> 1) & image) != image) return true;
+  }
+  return false;
+}
+
 void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
                      uint8_t* out) {
   static const ImageKernels& k = image_kernels(active_isa());

@@ -51,6 +51,11 @@ void dilate_scale(const float* const* in, int count, int size, const Box& touche
 constexpr int kMaxU8Size = 62;  // size + 2 <= 64
 constexpr int kU8PlaneBytes = 64 * 66;
 bool u8_applies(int size, const Box& touched);
+// The other case where the minimum is known to be 0: the n touched cells,
+// given as padded positions (row + 1) * 64 + col + 1, leave some pixel whose
+// whole 3x3 neighbourhood is untouched (its dilated value is 0). size <=
+// kMaxU8Size.
+bool has_untouched_neighbourhood(const int32_t* pos, int n, int size);
 // `in`: a padded float plane as dilate_scale's, zero outside `touched`, with
 // values in [0, known_max]; it is cleared (every float it read is 0 after).
 void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,

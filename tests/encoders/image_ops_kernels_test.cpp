@@ -226,6 +226,42 @@ TEST(ImageOpsKernels, PackedChannelsMatchDefinitionOnEveryIsa) {
   EXPECT_GT(compared, 100);
 }
 
+TEST(ImageOps, UntouchedNeighbourhoodMatchesBruteForce) {
+  std::mt19937 rng(test_seed() + 29);
+  int yes = 0, no = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int size = 5 + static_cast<int>(rng() % (image_ops::kMaxU8Size - 4));
+    // From sparse to full: every cell touched with probability q.
+    const double q = (trial % 20) / 19.0;
+    std::vector<uint8_t> touched(size * size);
+    std::vector<int32_t> pos;
+    for (int r = 0; r < size; ++r)
+      for (int c = 0; c < size; ++c)
+        if (std::uniform_real_distribution<double>(0, 1)(rng) < q) {
+          touched[r * size + c] = 1;
+          pos.push_back((r + 1) * 64 + c + 1);
+        }
+    bool want = false;
+    for (int r = 0; r < size && !want; ++r)
+      for (int c = 0; c < size && !want; ++c) {
+        bool any = false;
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) {
+            const int y = r + dr, x = c + dc;
+            if (y >= 0 && y < size && x >= 0 && x < size) any |= touched[y * size + x] != 0;
+          }
+        want = !any;
+      }
+    ASSERT_EQ(
+        image_ops::has_untouched_neighbourhood(pos.data(), static_cast<int>(pos.size()), size),
+        want)
+        << "trial " << trial << " size " << size << " q " << q;
+    (want ? yes : no)++;
+  }
+  EXPECT_GT(yes, 50);
+  EXPECT_GT(no, 50);
+}
+
 TEST(ImageOpsKernels, ByteToFloatAndMedianMatchScalarOnEveryIsa) {
   std::mt19937 rng(test_seed() + 13);
   std::vector<Isa> isas{Isa::Scalar};
