@@ -127,6 +127,7 @@ struct Workspace {
   int count_shift = 48;  // of this candidate's packed occlusion accumulators
   double inv_scale = 1.0;
   std::vector<double> steps;  // U_k
+  std::vector<double> ray_u;  // U_k * ray, per world axis
   // The end of a projection (grasp_image_finish.cpp): per touched cell its
   // winning point, count and height sum, its place in a padded plane of
   // 64-pixel rows (per cell: pos_of), its value in each channel (3 normals,

@@ -146,8 +146,9 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     rj.dims[a] = dims[a];
   }
   rj.inv_h = inv_h;
-  rj.u = ws.steps.data();
   rj.steps = K;
+  ws.ray_u.resize(3 * static_cast<size_t>(K + 16));
+  for (int a = 0; a < 3; ++a) rj.ur[a] = ws.ray_u.data() + a * (K + 16);
   int slot = 0;
   for (int c = 0; c < ncam; ++c) {
     if (!((seen >> c) & 1u)) continue;
@@ -157,6 +158,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!(len > 0)) continue;  // camera at the centroid: no direction, nothing occluded
     for (int k = 0; k < 3; ++k) rj.ray[k] = job.radius * d[k] / len;
+    for (int a = 0; a < 3; ++a)
+      for (int k = 0; k < K + 16; ++k) ws.ray_u[a * (K + 16) + k] = ws.steps[k] * rj.ray[a];
     for (int k = 0; k < 3; ++k)
       rj.ray_h[k] = static_cast<float>(st.R[k][0] * rj.ray[0] + st.R[k][1] * rj.ray[1] +
                                        st.R[k][2] * rj.ray[2]);

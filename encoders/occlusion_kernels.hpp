@@ -26,10 +26,13 @@ struct RayJob {
   float s[3];
   float ray_h[3];
   float elo[3], ehi[3];
-  // Exact marks: voxel (trunc((p + u[k] * ray) / h)) - lat_lo, world double.
+  // Exact marks: voxel (trunc((p + u[k] * ray) * inv_h)) - lat_lo, world
+  // double.
   double ray[3];
   double inv_h;
-  const double* u;  // steps + 16 entries (the last 16 repeat u[steps - 1])
+  // ur[a][k] = u[k] * ray[a] (steps + 16 entries each, the last 16 repeat
+  // step steps - 1): the same product as in the definition, made once.
+  const double* ur[3];
   int steps;
   int lat_lo[3], dims[3];  // voxel box; marks outside it are dropped
   uint8_t slot;            // camera slot a: a voxel at a becomes a + 1

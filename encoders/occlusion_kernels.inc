@@ -64,44 +64,55 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
     kb[i] = b | miss;
     ke[i] = e * (1 - miss);
   }
-  const double rx = j.ray[0], ry = j.ray[1], rz = j.ray[2], ih = j.inv_h;
+  const double ih = j.inv_h;
   const int l0 = j.lat_lo[0], l1 = j.lat_lo[1], l2 = j.lat_lo[2];
   const unsigned d0 = static_cast<unsigned>(j.dims[0]), d1 = static_cast<unsigned>(j.dims[1]),
                  d2 = static_cast<unsigned>(j.dims[2]);
   const uint8_t slot = j.slot, next = static_cast<uint8_t>(j.slot + 1);
   const int dummy = j.dims[0] * j.dims[1] * j.dims[2];  // a slack byte past the box
-  // All rays' marks one after another in idx (each ray's 16-lane blocks
-  // overlap the next ray's start), then one pass over them: no loop exit
-  // per ray to mispredict.
+  // The marks of a run of rays one after another in idx (each ray's 16-lane
+  // blocks overlap the next ray's start), then one pass storing them: no
+  // loop exit per ray to mispredict. Runs of at most kRun marks keep idx in
+  // the L1 cache with the box.
+  constexpr int kRun = 2048;
+  auto store = [&](int total) {
+    if (slot == 0) {
+      // The first (often only) camera: plain stores (no load on the path).
+      for (int t = 0; t < total; ++t) vox[idx[t]] = 1;
+    } else {
+      for (int t = 0; t < total; ++t) {
+        uint8_t& v = vox[idx[t]];
+        v = v == slot ? next : v;
+      }
+    }
+  };
   int total = 0;
   for (int i = 0; i < n; ++i) {
     const int m = ke[i] - kb[i] + 1;
     if (m <= 0) continue;
-    const double px = X[i], py = Y[i], pz = Z[i];
-    const double* __restrict u = j.u + kb[i];
-    int32_t* __restrict out = idx + total;
     // Whole vectors: the range is rounded up to 16 steps (u has 16 padding
     // entries), the extra lanes go to the dummy byte.
     const int m16 = (m + 15) & ~15;
+    if (total + m16 > kRun) {
+      store(total);
+      total = 0;
+    }
+    const double px = X[i], py = Y[i], pz = Z[i];
+    const double* __restrict ux = j.ur[0] + kb[i];
+    const double* __restrict uy = j.ur[1] + kb[i];
+    const double* __restrict uz = j.ur[2] + kb[i];
+    int32_t* __restrict out = idx + total;
     for (int t = 0; t < m16; ++t) {
-      const int ix = static_cast<int>((px + u[t] * rx) * ih) - l0;
-      const int iy = static_cast<int>((py + u[t] * ry) * ih) - l1;
-      const int iz = static_cast<int>((pz + u[t] * rz) * ih) - l2;
+      const int ix = static_cast<int>((px + ux[t]) * ih) - l0;
+      const int iy = static_cast<int>((py + uy[t]) * ih) - l1;
+      const int iz = static_cast<int>((pz + uz[t]) * ih) - l2;
       const bool ok = (static_cast<unsigned>(ix) < d0) & (static_cast<unsigned>(iy) < d1) &
                       (static_cast<unsigned>(iz) < d2);
       out[t] = ok ? (iz * static_cast<int>(d1) + iy) * static_cast<int>(d0) + ix : dummy;
     }
     total += m;
   }
-  if (slot == 0) {
-    // The first (often only) camera: plain stores (no load on the path).
-    for (int t = 0; t < total; ++t) vox[idx[t]] = 1;
-  } else {
-    for (int t = 0; t < total; ++t) {
-      uint8_t& v = vox[idx[t]];
-      v = v == slot ? next : v;
-    }
-  }
+  store(total);
   vox[dummy] = 0;
 }
 
@@ -158,17 +169,15 @@ int list_voxels(uint8_t* __restrict vox, int n, uint8_t want, int32_t* __restric
   return c;
 }
 
-int corners(const VoxelJob& j, const VoxelOut& o) {
-  const int n = j.n;
-  const int32_t* __restrict idx = j.idx;
-  float* __restrict hx = o.hx;
-  float* __restrict hy = o.hy;
-  float* __restrict hz = o.hz;
-  uint64_t* __restrict key = o.key;
-  int32_t* __restrict keep = o.scratch;
-  int32_t* __restrict xs = o.scratch + n;
-  int32_t* __restrict ys = o.scratch + 2 * n;
-  int32_t* __restrict zs = o.scratch + 3 * n;
+// One run of corners(): the n voxels idx[0..n) into hx.. key from index 0,
+// the kept ones first; returns their count.
+int corners_run(const VoxelJob& j, const int32_t* __restrict idx, int n, float* __restrict hx,
+                float* __restrict hy, float* __restrict hz, uint64_t* __restrict key,
+                int32_t* __restrict scratch, double* __restrict corner) {
+  int32_t* __restrict keep = scratch;
+  int32_t* __restrict xs = scratch + n;
+  int32_t* __restrict ys = scratch + 2 * n;
+  int32_t* __restrict zs = scratch + 3 * n;
   // Scalars, not arrays: the vectorizer keeps them in registers.
   const double r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
   const double r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
@@ -191,9 +200,9 @@ int corners(const VoxelJob& j, const VoxelOut& o) {
     ys[i] = y + l1;
     zs[i] = z + l2;
   }
-  double* __restrict dx_ = o.corner;
-  double* __restrict dy_ = o.corner + n;
-  double* __restrict dz_ = o.corner + 2 * n;
+  double* __restrict dx_ = corner;
+  double* __restrict dy_ = corner + n;
+  double* __restrict dz_ = corner + 2 * n;
   for (int i = 0; i < n; ++i) {
     const int gx = xs[i], gy = ys[i], gz = zs[i];
     // As occlusion.cpp's voxel_key.
@@ -243,6 +252,20 @@ int corners(const VoxelJob& j, const VoxelOut& o) {
     hz[m] = hz[i];
     key[m] = key[i];
     m += k;
+  }
+  return m;
+}
+
+int corners(const VoxelJob& j, const VoxelOut& o) {
+  // Runs of 512 voxels: the intermediate arrays stay in the L1 cache. The
+  // kept voxels of a run go right after those of the runs before (at most
+  // as far as the run's own start).
+  constexpr int kRun = 512;
+  int m = 0;
+  for (int begin = 0; begin < j.n; begin += kRun) {
+    const int n = min_i(kRun, j.n - begin);
+    m += corners_run(j, j.idx + begin, n, o.hx + m, o.hy + m, o.hz + m, o.key + m, o.scratch,
+                     o.corner);
   }
   return m;
 }
@@ -393,24 +416,26 @@ float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, i
   const uint64_t mask = (uint64_t{1} << count_shift) - 1;
   const float inv = static_cast<float>(inv_scale);
   // Pass 1, one flat run of cells from (r0, c0) to (r1, c1) (the cells
-  // between rows outside the box are empty): the means into scratch, their
-  // largest (top) and the smallest of the non-empty cells. An empty cell has
+  // between rows outside the box are empty): the means into scratch (-1 for
+  // an empty cell), their largest (top) and the smallest of the non-empty
+  // cells; the accumulators are cleared as they are read. An empty cell has
   // sum 0, so its "mean" is 0 and cannot raise the top. One loop, so one
   // reduction rather than one per row.
   const int first = r0 * S + c0, count = (r1 - r0) * S + w;
-  const uint64_t* __restrict ar = acc + first;
+  uint64_t* __restrict ar = acc + first;
   float* __restrict mean = scratch;
   int32_t top_bits = 0, low_bits = 0x7f800000;  // +inf
   for (int i = 0; i < count; ++i) {
-    const int64_t a = static_cast<int64_t>(ar[i]);
-    // Both below 2^53: exact in double, then one rounding to float each;
-    // a float division (twice the lanes of a double one, which would
-    // dominate this loop); inv_scale is a power of two.
-    const float c = static_cast<float>(
-        static_cast<double>(static_cast<int64_t>(static_cast<uint64_t>(a) >> count_shift)));
-    const float sum = static_cast<float>(static_cast<double>(a & static_cast<int64_t>(mask)));
+    const uint64_t a = ar[i];
+    ar[i] = 0;
+    // Both below 2^53, each rounded once to float (an int64 -> float
+    // conversion rounds correctly, as did int64 -> double -> float); a
+    // float division (twice the lanes of a double one, which would dominate
+    // this loop); inv_scale is a power of two.
+    const float c = static_cast<float>(static_cast<int64_t>(a >> count_shift));
+    const float sum = static_cast<float>(static_cast<int64_t>(a & mask));
     const float m = sum / (c > 1.f ? c : 1.f) * inv;
-    mean[i] = m;
+    mean[i] = a != 0 ? m : -1.f;
     int32_t bits;
     __builtin_memcpy(&bits, &m, sizeof bits);
     top_bits = bits > top_bits ? bits : top_bits;
@@ -421,16 +446,12 @@ float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, i
   __builtin_memcpy(&top, &top_bits, sizeof top);
   __builtin_memcpy(&low, &low_bits, sizeof low);
   // Pass 2, row by row into the padded plane: top - mean where there are
-  // points; the accumulators are cleared. Float subtraction is monotonic, so
-  // the largest value written is top - (smallest mean).
+  // points (means are >= +0). Float subtraction is monotonic, so the largest
+  // value written is top - (smallest mean).
   for (int y = r0; y <= r1; ++y) {
-    uint64_t* __restrict rr = acc + y * S + c0;
     const float* __restrict mr = mean + (y - r0) * S;
     float* __restrict pr = plane + (y + 1) * P + c0 + 1;
-    for (int x = 0; x < w; ++x) {
-      pr[x] = rr[x] > 0 ? top - mr[x] : 0.f;
-      rr[x] = 0;
-    }
+    for (int x = 0; x < w; ++x) pr[x] = mr[x] >= 0.f ? top - mr[x] : 0.f;
   }
   return low_bits == 0x7f800000 ? 0.f : top - low;
 }

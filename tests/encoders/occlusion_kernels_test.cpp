@@ -82,7 +82,11 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
     }
     j.ray_h[1] = n % 2 ? 0.f : j.ray_h[1];  // a ray parallel to a face
     j.inv_h = 1 / 0.003;
-    j.u = u.data();
+    std::vector<double> ur(3 * (K + 16));
+    for (int a = 0; a < 3; ++a) {
+      for (int k = 0; k < K + 16; ++k) ur[a * (K + 16) + k] = u[k] * ray[a];
+      j.ur[a] = ur.data() + a * (K + 16);
+    }
     j.steps = K;
     for (int a = 0; a < 3; ++a) {
       j.lat_lo[a] = static_cast<int>(std::floor((s[a] - 0.12) / 0.003));
