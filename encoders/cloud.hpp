@@ -112,6 +112,9 @@ class EncoderCloud {
         zmx[k] = std::max(R[k][2] * z0, R[k][2] * z1);
       }
       for (int iy = a[1]; iy <= b[1]; ++iy) {
+        const size_t row = (static_cast<size_t>(iz) * dims_[1] + iy) * dims_[0];
+        // Most rows of a surface scan's box hold no point: two loads decide.
+        if (cell_start_[row + a[0]] == cell_start_[row + b[0] + 1]) continue;
         const double y0 = origin_[1] + iy * cell - s[1], y1 = y0 + cell;
         double xmin = x_lo, xmax = x_hi;
         bool empty = false;
@@ -139,7 +142,6 @@ class EncoderCloud {
         const int ia = fa <= a[0] ? a[0] : static_cast<int>(fa);
         const int ib = fb >= b[0] ? b[0] : static_cast<int>(fb);
         if (ia > ib) continue;
-        const size_t row = (static_cast<size_t>(iz) * dims_[1] + iy) * dims_[0];
         const uint32_t begin = cell_start_[row + ia], end = cell_start_[row + ib + 1];
         if (begin < end) fn(begin, end);
       }
