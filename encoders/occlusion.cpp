@@ -10,7 +10,7 @@
 // Dome: the same voxels at evenly spaced U = (k + 0.5) / K instead of random
 // ones, and the per-pixel median of R images (default 3) whose corner shifts
 // come from a fixed table of normal quantiles indexed by a hash of the voxel
-// index (10 bits of it per image). The median of a few realizations is closer
+// index (the top 6 of 10 bits of it per image). The median of a few realizations is closer
 // to any one GPD run than two GPD runs are to each other (docs/encoders.md has
 // the figures); the hash makes it independent of threads and call order.
 //
@@ -31,7 +31,8 @@ namespace {
 
 constexpr double kSqrt3 = 1.7320508075688772;
 constexpr double kJitter = 0.3;  // GPD: shift = g * 0.3 * voxel along (1,1,1)
-constexpr int kTableBits = 10;
+constexpr int kTableBits = 10;   // hash bits per realization
+constexpr int kQuantiles = 64;   // table entries: the top 6 of those bits pick one
 constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull;
 constexpr int kPerHash = 64 / kTableBits;  // images per 64-bit voxel hash
 
@@ -39,11 +40,12 @@ inline int jitter_shift(int realization) { return 64 - kTableBits * (realization
 
 double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
-// Quantiles of N(0,1) at (i + 0.5) / 1024, by bisection (once), rounded to
-// float: the jitter arithmetic is float.
-const std::array<float, 1 << kTableBits>& normal_table() {
-  static const std::array<float, 1 << kTableBits> table = [] {
-    std::array<float, 1 << kTableBits> t{};
+// Quantiles of N(0,1) at (i + 0.5) / 64, by bisection (once), rounded to
+// float: the jitter arithmetic is float. 64 entries: four AVX-512 registers,
+// so the lookup is two permutes and a blend instead of a gather.
+const std::array<float, kQuantiles>& normal_table() {
+  static const std::array<float, kQuantiles> table = [] {
+    std::array<float, kQuantiles> t{};
     for (size_t i = 0; i < t.size(); ++i) {
       const double p = (i + 0.5) / t.size();
       double lo = -10, hi = 10;
@@ -57,6 +59,9 @@ const std::array<float, 1 << kTableBits>& normal_table() {
   }();
   return table;
 }
+
+// Bits of the voxel hash to drop for realization r's table index.
+inline int table_shift(int realization) { return jitter_shift(realization) + kTableBits - 6; }
 
 inline uint64_t mix(uint64_t z) {  // splitmix64 finalizer
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
@@ -77,7 +82,7 @@ double occlusion_jitter(int ix, int iy, int iz, int realization) {
   using namespace grasp_detail;
   // One 64-bit hash serves six images: image r takes bits 63 - 10 (r % 6) down.
   const uint64_t hash = mix(voxel_key(ix, iy, iz) + kGolden * (realization / kPerHash + 1));
-  return normal_table()[(hash >> jitter_shift(realization)) & ((1u << kTableBits) - 1)];
+  return normal_table()[(hash >> table_shift(realization)) & (kQuantiles - 1)];
 }
 
 namespace grasp_detail {
@@ -85,7 +90,7 @@ namespace grasp_detail {
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
   const EncoderCloud& cloud = *job.cloud;
   const double h = job.voxel, inv_h = 1.0 / h;
-  const std::array<float, 1 << kTableBits>& table = normal_table();
+  const std::array<float, kQuantiles>& table = normal_table();
   static const double gmax = [&table] {
     double g = 0;
     for (float v : table) g = std::max(g, std::fabs(static_cast<double>(v)));
@@ -268,7 +273,7 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   for (int r = 0; r < job.realizations; ++r) {
     if (r % kPerHash == 0)
       kern.hashes(ws.vkey.data(), m, kGolden * (r / kPerHash + 1), ws.vhash.data());
-    jj.shift = jitter_shift(r);
+    jj.shift = table_shift(r);
     const JitterOut jo{
         {ws.proj[0].sacc[r].data(), ws.proj[1].sacc[r].data(), ws.proj[2].sacc[r].data()},
         ws.q0.data(),

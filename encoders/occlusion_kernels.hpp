@@ -63,7 +63,7 @@ struct VoxelOut {  // n entries each; the kept voxels first, in input order
 };
 
 // One jitter realization, in float: each corner shifted by its quantile
-// g = table[(hash >> shift) & 1023] along jh; its cells in the three
+// g = table[(hash >> shift) & 63] along jh; its cells in the three
 // projections, q_p = row * size + col, and the values e_z / size_z,
 // e_x / size_x, e_y / size_y of the three projections (as
 // trunc(value * scale), scale a power of two), added to the packed
@@ -75,9 +75,9 @@ struct JitterJob {
   const float* hz;
   const uint64_t* hash;
   int n;
-  int shift;           // bits of hash to drop (10 bits per realization)
+  int shift;           // bits of hash to drop (the top 6 of 10 bits per realization)
   float jh[3];         // corner shift per unit of the normal quantile
-  const float* table;  // 1024 normal quantiles
+  const float* table;  // 64 normal quantiles
   float x0, x1, y0, y1, z0, z1;
   float k0, k1, k2, iu0, iu1, iu2;
   float scale;    // fixed-point scale of a value (a power of two, at most 2^24)

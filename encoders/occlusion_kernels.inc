@@ -278,21 +278,27 @@ __attribute__((noinline)) void quantiles(const uint64_t* __restrict hash, int n,
                                          const float* __restrict table, float* __restrict g) {
   int i = 0;
 #if defined(__AVX512F__)
-  // A gather (plain loads: the same values as the loop below).
+  // The 64-entry table in four registers: two permutes pick from entries
+  // 0..31 and 32..63, bit 5 of the index chooses (plain data moves: the
+  // same values as the loop below).
   const __m128i sh = _mm_cvtsi32_si128(shift);
-  const __m512i low10 = _mm512_set1_epi32(1023);
+  const __m512i low6 = _mm512_set1_epi32(63), bit5 = _mm512_set1_epi32(32);
+  const __m512 t0 = _mm512_loadu_ps(table), t1 = _mm512_loadu_ps(table + 16);
+  const __m512 t2 = _mm512_loadu_ps(table + 32), t3 = _mm512_loadu_ps(table + 48);
   for (; i + 16 <= n; i += 16) {
     const __m512i h0 = _mm512_srl_epi64(_mm512_loadu_si512(hash + i), sh);
     const __m512i h1 = _mm512_srl_epi64(_mm512_loadu_si512(hash + i + 8), sh);
     const __m512i idx =
         _mm512_and_si512(_mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(h0)),
                                             _mm512_cvtepi64_epi32(h1), 1),
-                         low10);
-    _mm512_storeu_ps(g + i, _mm512_i32gather_ps(idx, table, 4));
+                         low6);
+    const __m512 lo = _mm512_permutex2var_ps(t0, idx, t1);
+    const __m512 hi = _mm512_permutex2var_ps(t2, idx, t3);
+    _mm512_storeu_ps(g + i, _mm512_mask_blend_ps(_mm512_test_epi32_mask(idx, bit5), lo, hi));
   }
 #elif defined(__AVX2__)
   const __m128i sh = _mm_cvtsi32_si128(shift);
-  const __m256i low10 = _mm256_set1_epi32(1023);
+  const __m256i low6 = _mm256_set1_epi32(63);
   const __m256i pick = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
   for (; i + 8 <= n; i += 8) {
     const __m256i h0 =
@@ -302,11 +308,11 @@ __attribute__((noinline)) void quantiles(const uint64_t* __restrict hash, int n,
     // The low 32 bits of each 64-bit lane, in order.
     const __m256i l0 = _mm256_permutevar8x32_epi32(h0, pick);
     const __m256i l1 = _mm256_permutevar8x32_epi32(h1, pick);
-    const __m256i idx = _mm256_and_si256(_mm256_permute2x128_si256(l0, l1, 0x20), low10);
+    const __m256i idx = _mm256_and_si256(_mm256_permute2x128_si256(l0, l1, 0x20), low6);
     _mm256_storeu_ps(g + i, _mm256_i32gather_ps(table, idx, 4));
   }
 #endif
-  for (; i < n; ++i) g[i] = table[(hash[i] >> shift) & 1023];
+  for (; i < n; ++i) g[i] = table[(hash[i] >> shift) & 63];
 }
 
 // The corners shifted by their quantiles g along jh (float, as

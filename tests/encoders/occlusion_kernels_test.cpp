@@ -170,7 +170,7 @@ TEST(OcclusionKernels, ListVoxelsSameOnEveryIsaAndAsDefined) {
 TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
   std::mt19937 rng(test_seed() + 1);
   const OcclusionKernels& ref = grasp_detail::occlusion_kernels(Isa::Scalar);
-  std::vector<float> table(1024);
+  std::vector<float> table(64);
   std::normal_distribution<float> normal(0, 1);
   for (auto& t : table) t = normal(rng);
   for (int n : {1, 5, 17, 640, 3001, 20001}) {
@@ -319,7 +319,7 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     for (auto& a : def) a.assign(cells, 0);
     int def_range[7] = {60, -1, 60, -1, 60, -1, 0};
     for (int i = 0; i < kept; ++i) {
-      const float g = table[(hash[i] >> 44) & 1023];
+      const float g = table[(hash[i] >> 44) & 63];
       const float q[3] = {hx[i] + g * j.jh[0], hy[i] + g * j.jh[1], hz[i] + g * j.jh[2]};
       const bool in =
           q[0] > j.x0 && q[0] < j.x1 && q[1] > j.y0 && q[1] < j.y1 && q[2] > j.z0 && q[2] < j.z1;

@@ -41,18 +41,19 @@ TEST(OcclusionRealizations, SevenRealizationsMatchTheTwin) {
 
 TEST(OcclusionRealizations, HashBitsGiveDifferentShifts) {
   // The six realizations of one hash use disjoint bits: over many voxels
-  // they are not copies of each other, nor of the next hash's.
+  // they are not copies of each other, nor of the next hash's (independent
+  // picks from 64 quantiles agree for about 1 voxel in 64).
   for (int r = 0; r < 7; ++r)
     for (int q = r + 1; q < 8; ++q) {
       int same = 0;
-      for (int v = 0; v < 200; ++v)
+      for (int v = 0; v < 640; ++v)
         same +=
             occlusion_jitter(v, 3 * v - 7, 11 - v, r) == occlusion_jitter(v, 3 * v - 7, 11 - v, q);
-      EXPECT_LT(same, 10) << "realizations " << r << " and " << q;
+      EXPECT_LT(same, 30) << "realizations " << r << " and " << q;
     }
   std::set<double> values;
-  for (int v = 0; v < 300; ++v) values.insert(occlusion_jitter(v, 0, 0, 0));
-  EXPECT_GT(values.size(), 200u) << "the table is indexed by the hash";
+  for (int v = 0; v < 2000; ++v) values.insert(occlusion_jitter(v, 0, 0, 0));
+  EXPECT_EQ(values.size(), 64u) << "the hash picks every entry of the quantile table";
 }
 
 }  // namespace
