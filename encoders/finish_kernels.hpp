@@ -22,9 +22,10 @@ struct FinishKernels {
   // out[t] = 1 - float(hsum[t] / count[t]) (the mean height's channel value;
   // count >= 1). Returns the largest value written (0 if n == 0).
   float (*height_values)(const double* hsum, const uint32_t* count, int n, float* out);
-  // The box of n >= 1 cells given as padded positions (row + 1) * 64 +
-  // col + 1: box[0..3] = first row, last row, first column, last column.
-  void (*box_of)(const int32_t* pos, int n, int box[4]);
+  // The box of n >= 1 cells given as padded positions
+  // (row + 1) << bits | (col + 1): box[0..3] = first row, last row, first
+  // column, last column.
+  void (*box_of)(const int32_t* pos, int n, int bits, int box[4]);
 };
 
 const FinishKernels& finish_kernels(Isa isa);

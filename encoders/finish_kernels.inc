@@ -117,10 +117,11 @@ float height_values(const double* hsum, const uint32_t* count, int n, float* out
 }
 
 // Plain loops: the compiler vectorizes the reductions.
-void box_of(const int32_t* __restrict pos, int n, int box[4]) {
+void box_of(const int32_t* __restrict pos, int n, int bits, int box[4]) {
+  const int low = (1 << bits) - 1;
   int r0 = 1 << 30, r1 = -1, c0 = 1 << 30, c1 = -1;
   for (int t = 0; t < n; ++t) {
-    const int r = pos[t] >> 6, c = pos[t] & 63;
+    const int r = pos[t] >> bits, c = pos[t] & low;
     r0 = r < r0 ? r : r0;
     r1 = r > r1 ? r : r1;
     c0 = c < c0 ? c : c0;

@@ -135,6 +135,7 @@ struct Workspace {
   std::vector<uint32_t> fin_win, fin_count, fin_packed, plane32, image32;
   std::vector<double> fin_hsum;
   std::vector<int32_t> fin_pos, pos_of;
+  int pos_bits = 6;  // pos_of = (row + 1) << pos_bits | (col + 1)
   std::vector<float> fin_val[4];
   // The occlusion channels (occlusion_finish.cpp): an 8-bit plane, the
   // realizations' images and their median.

@@ -38,12 +38,17 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
       ws.fin_count.resize(cap);
       ws.image32.resize(cap);
       ws.pos_of.resize(pixels);
-      for (int c = 0; c < pixels; ++c) ws.pos_of[c] = (c / S + 1) * 64 + c % S + 1;
+      // Rows of 64 pixels (the packed plane's) up to kMaxU8Size; wider
+      // images (float path only) get rows of the next power of two.
+      ws.pos_bits = 6;
+      while ((1 << ws.pos_bits) < S + 2) ++ws.pos_bits;
+      for (int c = 0; c < pixels; ++c) ws.pos_of[c] = (c / S + 1) << ws.pos_bits | (c % S + 1);
     }
     // Kept all zero between uses.
     if (ws.plane32.empty()) ws.plane32.assign(image_ops::kPackedPlaneWords, 0);
     uint32_t* win = ws.fin_win.data();
-    int32_t* pos = ws.fin_pos.data();  // (row + 1) * 64 + col + 1
+    int32_t* pos = ws.fin_pos.data();  // (row + 1) << bits | (col + 1)
+    const int bits = ws.pos_bits, low = (1 << bits) - 1;
     float* hv = ws.fin_val[3].data();
     // Pass 1: the cells' records (reset while their lines are at hand) and
     // places.
@@ -63,7 +68,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
     const FinishKernels& fk = finish_kernels();
     const float hmax = L.height ? fk.height_values(hsum, count, ntouched, hv) : 0.f;
     int b[4];
-    fk.box_of(pos, ntouched, b);
+    fk.box_of(pos, ntouched, bits, b);
     const image_ops::Box box{b[0], b[1], b[2], b[3]};
     const float nmax =
         fk.normal_values(win, ntouched, cloud.nx(), cloud.ny(), cloud.nz(), st.R,
@@ -89,7 +94,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
       // not known before the dilation).
       float* in[4] = {np[0], np[1], np[2], hp};
       for (int k = 0; k < nch; ++k)
-        for (int t = 0; t < ntouched; ++t) in[k][(pos[t] >> 6) * P + (pos[t] & 63)] = val[k][t];
+        for (int t = 0; t < ntouched; ++t) in[k][(pos[t] >> bits) * P + (pos[t] & low)] = val[k][t];
       const float* nin[3] = {np[0], np[1], np[2]};
       image_ops::dilate_scale(nin, 3, S, box, dst, nmax);
       if (L.height) {
@@ -97,7 +102,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
         image_ops::dilate_scale(&hin, 1, S, box, &dst[3], hmax);
       }
       for (int k = 0; k < nch; ++k)
-        for (int t = 0; t < ntouched; ++t) in[k][(pos[t] >> 6) * P + (pos[t] & 63)] = 0.f;
+        for (int t = 0; t < ntouched; ++t) in[k][(pos[t] >> bits) * P + (pos[t] & low)] = 0.f;
     }
     if (L.shadow) finish_occlusion(job, st, ws, p, sp, channel(L.shadow_ch[p]), false);
   }

@@ -72,6 +72,35 @@ INSTANTIATE_TEST_SUITE_P(AllKinds, TwinAgreement,
                                   std::to_string(grasp_image_channels(info.param));
                          });
 
+// Other image sizes: below the 8-bit kernels' limit (31) and above it (70,
+// the float path), against the reference twin.
+TEST(GraspImages, OtherImageSizesMatchReferenceTwin) {
+  const Scene& sc = scene();
+  EncoderCloud cloud(sc.s.points, sc.s.normals);
+  reference::Cloud rc{sc.s.points, sc.s.normals};
+  for (int size : {31, 70})
+    for (GraspImageKind kind :
+         {GraspImageKind::Gpd12, GraspImageKind::Gpd3, GraspImageKind::Gpd15}) {
+      SCOPED_TRACE(std::string(grasp_image_kind_name(kind)) + " size " + std::to_string(size));
+      ImageGeometry g;
+      g.image_size = size;
+      const GraspImageEncoder enc(kind, g);
+      Tensor batch({static_cast<int>(sc.frames.size()), enc.channels(), size, size});
+      std::vector<cv::Mat> fast, twin;
+      enc.encode(cloud, sc.frames, batch, 2, &fast);
+      for (const HandFrame& f : sc.frames) twin.push_back(reference::grasp_image(kind, rc, f, g));
+      const auto d = diff_channels(fast, twin);
+      size_t nonzero = 0;
+      for (int ch = 0; ch < static_cast<int>(d.size()); ++ch) {
+        SCOPED_TRACE("channel " + std::to_string(ch));
+        nonzero += d[ch].nonzero_b;
+        EXPECT_GE(d[ch].equal_fraction(), 0.999);
+        EXPECT_LE(d[ch].max_abs, 1);
+      }
+      EXPECT_GT(nonzero, 100u);
+    }
+}
+
 TEST(GraspImages, IdenticalForEveryThreadCount) {
   const Scene& sc = scene();
   EncoderCloud cloud(sc.s.points, sc.s.normals);
