@@ -406,15 +406,25 @@ Workspace& thread_workspace(const Layout& layout, int S, int realizations) {
     w = Workspace();
     for (int p = 0; p < layout.projections; ++p) w.proj[p].init(S * S, R);
     w.planes.assign(static_cast<size_t>(S + 2) * (S + 2) * 5, 0.f);
-    w.images.assign(static_cast<size_t>(S) * S * R, 0.f);
-    w.row_of.resize(S * S);
-    w.col_of.resize(S * S);
-    w.pad_of.resize(S * S);
-    for (int c = 0; c < S * S; ++c) {
-      w.row_of[c] = c / S;
-      w.col_of[c] = c % S;
-      w.pad_of[c] = (c / S + 1) * (S + 2) + c % S + 1;
-    }
+    // The end of a projection (grasp_image_finish.cpp, occlusion_finish.cpp):
+    // per-cell lists with 64 entries of slack for whole-vector stores, the
+    // 8-bit planes (kept all zero between uses) and images.
+    const size_t cap = static_cast<size_t>(S) * S + 64;
+    for (auto* v : {&w.fin_win, &w.fin_count, &w.fin_packed, &w.image32}) v->resize(cap);
+    w.fin_pos.resize(cap);
+    for (auto& v : w.fin_val) v.resize(cap);
+    w.fin_hsum.resize(cap);
+    w.plane32.assign(image_ops::kPackedPlaneWords, 0);
+    w.plane8.assign(image_ops::kU8PlaneBytes, 0);
+    w.occlusion8.resize(cap * (R + 1));  // the realizations + their median
+    if (R > 0) w.images.assign(static_cast<size_t>(S) * S, 0.f);
+    // Cell places in padded planes: rows of 64 pixels (the packed plane's)
+    // up to kMaxU8Size; wider images (float path only) get rows of the next
+    // power of two.
+    w.pos_bits = 6;
+    while ((1 << w.pos_bits) < S + 2) ++w.pos_bits;
+    w.pos_of.resize(S * S);
+    for (int c = 0; c < S * S; ++c) w.pos_of[c] = (c / S + 1) << w.pos_bits | (c % S + 1);
     cache.channels = layout.channels;
     cache.size = S;
     cache.realizations = R;

@@ -110,9 +110,8 @@ struct Projection {
 
 struct Workspace {
   Projection proj[3];
-  std::vector<int> row_of, col_of, pad_of;  // per cell: row, column, padded index
-  std::vector<float> planes;                // 5 padded (S+2)^2 planes
-  std::vector<float> images;                // realizations x S^2 occlusion images
+  std::vector<float> planes;  // 5 padded (S+2)^2 planes
+  std::vector<float> images;  // one S^2 occlusion image (float fallback)
   std::vector<uint32_t> neighbours;
   // Occlusion scratch: the rays' points, the voxel box and its list of
   // marked voxels, the occluded voxels and one realization's cells.

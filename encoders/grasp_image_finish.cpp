@@ -1,7 +1,9 @@
 // The end of a projection of the grasp-image encoder: the touched cells'
-// normals (|R n| of each cell's winning point) and mean heights go into padded
-// planes, which are dilated and min-max scaled into the output channels
-// (image_ops), and the cells are reset for the next candidate.
+// normals (|R n| of each cell's winning point) and mean heights, scaled per
+// cell and packed four channels to a 32-bit pixel, dilated as bytes and
+// unpacked into the output channels (image_ops; the float planes and
+// dilate_scale when the minimum is not known to be 0), and the cells reset
+// for the next candidate. docs/encoders.md, "Image side, session 4".
 #include <algorithm>
 #include <cmath>
 
@@ -28,24 +30,6 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
   if (zero) {
     for (int t = 0; t < ntouched; ++t) acc[touched[t]] = CellAcc{0, 0, 0, 0.0};
   } else {
-    const size_t cap = static_cast<size_t>(pixels) + 64;
-    if (ws.fin_win.size() < cap) {
-      ws.fin_win.resize(cap);
-      ws.fin_pos.resize(cap);
-      for (auto& v : ws.fin_val) v.resize(cap);
-      ws.fin_packed.resize(cap);
-      ws.fin_hsum.resize(cap);
-      ws.fin_count.resize(cap);
-      ws.image32.resize(cap);
-      ws.pos_of.resize(pixels);
-      // Rows of 64 pixels (the packed plane's) up to kMaxU8Size; wider
-      // images (float path only) get rows of the next power of two.
-      ws.pos_bits = 6;
-      while ((1 << ws.pos_bits) < S + 2) ++ws.pos_bits;
-      for (int c = 0; c < pixels; ++c) ws.pos_of[c] = (c / S + 1) << ws.pos_bits | (c % S + 1);
-    }
-    // Kept all zero between uses.
-    if (ws.plane32.empty()) ws.plane32.assign(image_ops::kPackedPlaneWords, 0);
     uint32_t* win = ws.fin_win.data();
     int32_t* pos = ws.fin_pos.data();  // (row + 1) << bits | (col + 1)
     const int bits = ws.pos_bits, low = (1 << bits) - 1;

@@ -19,10 +19,6 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
   // The realizations' images as bytes (their values are the integers
   // 0..255), each with the 64 bytes of slack of the 8-bit kernels.
   const size_t stride = static_cast<size_t>(pixels) + 64;
-  if (!zero && ws.occlusion8.size() < stride * (R + 1)) {
-    ws.occlusion8.resize(stride * (R + 1));  // + the median
-  }
-  if (ws.plane8.empty()) ws.plane8.assign(image_ops::kU8PlaneBytes, 0);  // kept all zero
   for (int r = 0; r < R; ++r) {
     uint8_t* img8 = zero ? nullptr : ws.occlusion8.data() + r * stride;
     const image_ops::Box b = pr.sbox[r];

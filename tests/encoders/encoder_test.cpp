@@ -40,6 +40,21 @@ std::vector<cv::Mat> encode(GraspImageKind kind, const EncoderCloud& cloud,
   return images;
 }
 
+// Every channel: at least 99.9 % of pixels equal, none off by more than 1;
+// more than min_nonzero non-zero twin pixels (non-trivial images).
+void expect_twin_agreement(const std::vector<cv::Mat>& fast, const std::vector<cv::Mat>& twin,
+                           size_t min_nonzero) {
+  const auto d = diff_channels(fast, twin);
+  size_t nonzero = 0;
+  for (int ch = 0; ch < static_cast<int>(d.size()); ++ch) {
+    SCOPED_TRACE("channel " + std::to_string(ch));
+    nonzero += d[ch].nonzero_b;
+    EXPECT_GE(d[ch].equal_fraction(), 0.999);
+    EXPECT_LE(d[ch].max_abs, 1);
+  }
+  EXPECT_GT(nonzero, min_nonzero) << "the scene should give non-trivial images";
+}
+
 class TwinAgreement : public ::testing::TestWithParam<GraspImageKind> {};
 
 TEST_P(TwinAgreement, FastEncoderMatchesReferenceTwin) {
@@ -52,15 +67,7 @@ TEST_P(TwinAgreement, FastEncoderMatchesReferenceTwin) {
   reference::Cloud rc{sc.s.points, sc.s.normals};
   std::vector<cv::Mat> twin;
   for (const HandFrame& f : sc.frames) twin.push_back(reference::grasp_image(kind, rc, f));
-  const auto d = diff_channels(fast, twin);
-  size_t nonzero = 0;
-  for (int ch = 0; ch < static_cast<int>(d.size()); ++ch) {
-    SCOPED_TRACE("channel " + std::to_string(ch));
-    nonzero += d[ch].nonzero_b;
-    EXPECT_GE(d[ch].equal_fraction(), 0.999);
-    EXPECT_LE(d[ch].max_abs, 1);
-  }
-  EXPECT_GT(nonzero, 1000u) << "the scene should give non-trivial images";
+  expect_twin_agreement(fast, twin, 1000);
   EXPECT_LT(stats.empty_candidates, sc.frames.size());
 }
 
@@ -89,15 +96,7 @@ TEST(GraspImages, OtherImageSizesMatchReferenceTwin) {
       std::vector<cv::Mat> fast, twin;
       enc.encode(cloud, sc.frames, batch, 2, &fast);
       for (const HandFrame& f : sc.frames) twin.push_back(reference::grasp_image(kind, rc, f, g));
-      const auto d = diff_channels(fast, twin);
-      size_t nonzero = 0;
-      for (int ch = 0; ch < static_cast<int>(d.size()); ++ch) {
-        SCOPED_TRACE("channel " + std::to_string(ch));
-        nonzero += d[ch].nonzero_b;
-        EXPECT_GE(d[ch].equal_fraction(), 0.999);
-        EXPECT_LE(d[ch].max_abs, 1);
-      }
-      EXPECT_GT(nonzero, 100u);
+      expect_twin_agreement(fast, twin, 100);
     }
 }
 
