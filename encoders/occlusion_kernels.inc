@@ -78,7 +78,20 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
   auto store = [&](int total) {
     if (slot == 0) {
       // The first (often only) camera: plain stores (no load on the path).
-      for (int t = 0; t < total; ++t) vox[idx[t]] = 1;
+      // Unrolled: one taken branch per eight stores, so the loop is not
+      // held to one store per cycle by the branch.
+      int t = 0;
+      for (; t + 8 <= total; t += 8) {
+        vox[idx[t]] = 1;
+        vox[idx[t + 1]] = 1;
+        vox[idx[t + 2]] = 1;
+        vox[idx[t + 3]] = 1;
+        vox[idx[t + 4]] = 1;
+        vox[idx[t + 5]] = 1;
+        vox[idx[t + 6]] = 1;
+        vox[idx[t + 7]] = 1;
+      }
+      for (; t < total; ++t) vox[idx[t]] = 1;
     } else {
       for (int t = 0; t < total; ++t) {
         uint8_t& v = vox[idx[t]];
