@@ -116,10 +116,10 @@ struct Workspace {
   // Occlusion scratch: the rays' points, the voxel box and its list of
   // marked voxels, the occluded voxels and one realization's cells.
   std::vector<float> ray_x, ray_y, ray_z;
-  std::vector<int32_t> ray_scratch, vlist, keep, q0, q1, q2;
+  std::vector<int32_t> ray_scratch, vlist, keep;
   std::vector<uint8_t> vox;
   std::vector<uint64_t> vkey, vhash;
-  std::vector<uint32_t> a0, a1, a2;
+  std::vector<uint64_t> e0, e1, e2;  // one realization's cells and values
   std::vector<float> hx, hy, hz, vg;
   std::vector<double> corner;
   std::vector<float> plane_scratch;

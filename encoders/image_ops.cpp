@@ -110,6 +110,11 @@ bool has_untouched_neighbourhood(const int32_t* pos, int n, int size) {
   return false;
 }
 
+bool has_zero_neighbourhood(const float* plane, int size) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  return k.has_zero_neighbourhood(plane, size);
+}
+
 void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
                      uint8_t* out) {
   static const ImageKernels& k = image_kernels(active_isa());

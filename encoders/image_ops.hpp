@@ -56,6 +56,10 @@ bool u8_applies(int size, const Box& touched);
 // whole 3x3 neighbourhood is untouched (its dilated value is 0). size <=
 // kMaxU8Size.
 bool has_untouched_neighbourhood(const int32_t* pos, int n, int size);
+// The same question for a padded float plane (as dilate_scale's, values >=
+// 0): does some pixel's whole 3x3 neighbourhood hold only zeros, so that its
+// dilated value, the minimum, is 0? size <= kMaxU8Size.
+bool has_zero_neighbourhood(const float* plane, int size);
 // `in`: a padded float plane as dilate_scale's, zero outside `touched`, with
 // values in [0, known_max]; it is cleared (every float it read is 0 after).
 void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
@@ -90,6 +94,7 @@ struct ImageKernels {
   void (*scale_pack)(const float* const* v, const float* top, int count, int n, uint32_t* out);
   void (*dilate_packed)(uint32_t* plane, int size, const Box& touched, uint32_t* out);
   void (*unpack_to_float)(const uint32_t* in, int n, int count, float* const* out);
+  bool (*has_zero_neighbourhood)(const float* plane, int size);
 };
 const ImageKernels& image_kernels(Isa isa);
 

@@ -16,6 +16,10 @@ inline void bstore(uint8_t* p, vb v) { _mm512_storeu_si512(p, v); }
 inline vb bmax(vb a, vb b) { return _mm512_max_epu8(a, b); }
 inline vb bmin(vb a, vb b) { return _mm512_min_epu8(a, b); }
 inline vb bzero() { return _mm512_setzero_si512(); }
+// Bit i set where lane i is not 0.
+inline unsigned nonzero_bits(vf v) {
+  return _mm512_cmp_ps_mask(v, _mm512_setzero_ps(), _CMP_NEQ_UQ);
+}
 // 16 bytes -> 16 floats.
 inline vf widen(const uint8_t* p) {
   return _mm512_cvtepi32_ps(
@@ -35,6 +39,10 @@ inline void bstore(uint8_t* p, vb v) { _mm256_storeu_si256(reinterpret_cast<__m2
 inline vb bmax(vb a, vb b) { return _mm256_max_epu8(a, b); }
 inline vb bmin(vb a, vb b) { return _mm256_min_epu8(a, b); }
 inline vb bzero() { return _mm256_setzero_si256(); }
+inline unsigned nonzero_bits(vf v) {
+  return static_cast<unsigned>(
+      _mm256_movemask_ps(_mm256_cmp_ps(v, _mm256_setzero_ps(), _CMP_NEQ_UQ)));
+}
 inline vf widen(const uint8_t* p) {
   return _mm256_cvtepi32_ps(
       _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
@@ -52,6 +60,9 @@ inline void bstore(uint8_t* p, vb v) { _mm_storeu_si128(reinterpret_cast<__m128i
 inline vb bmax(vb a, vb b) { return _mm_max_epu8(a, b); }
 inline vb bmin(vb a, vb b) { return _mm_min_epu8(a, b); }
 inline vb bzero() { return _mm_setzero_si128(); }
+inline unsigned nonzero_bits(vf v) {
+  return static_cast<unsigned>(_mm_movemask_ps(_mm_cmpneq_ps(v, _mm_setzero_ps())));
+}
 inline vf widen(const uint8_t* p) {
   int32_t w;
   __builtin_memcpy(&w, p, 4);
@@ -281,10 +292,35 @@ void median3_u8(const uint8_t* a, const uint8_t* b, const uint8_t* c, int n, uin
   }
 }
 
+bool has_zero_neighbourhood(const float* in, int size) {
+  const int p = size + 2;
+  // One 64-bit mask of the non-zero pixels per padded row (pixel x at bit x
+  // + 1; the padding is 0), dilated with shifts and ORs. Whole vectors read
+  // up to kLanes - 1 floats past a row's last pixel (at most into the
+  // padding row below the image when size > kLanes); those bits are masked.
+  uint64_t rows[kMaxU8Size + 2] = {};
+  const uint64_t image = ((uint64_t{1} << size) - 1) << 1;
+  for (int r = 1; r <= size; ++r) {
+    const float* row = in + r * p + 1;
+    uint64_t bits = 0;
+    int j = 0;
+    if (size > kLanes)
+      for (; j < size; j += kLanes) bits |= uint64_t{nonzero_bits(vload(row + j))} << j;
+    for (; j < size; ++j) bits |= uint64_t{row[j] != 0.f} << j;
+    rows[r] = (bits << 1) & image;
+  }
+  for (int r = 1; r <= size; ++r) {
+    const uint64_t m = rows[r - 1] | rows[r] | rows[r + 1];
+    if (((m | m << 1 | m >> 1) & image) != image) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 const ImageKernels& kernels() {
-  static const ImageKernels k{&dilate_scale, &dilate_scale_u8, &u8_to_float,    &median3_u8,
-                              &scale_pack,   &dilate_packed,   &unpack_to_float};
+  static const ImageKernels k{
+      &dilate_scale, &dilate_scale_u8, &u8_to_float,     &median3_u8,
+      &scale_pack,   &dilate_packed,   &unpack_to_float, &has_zero_neighbourhood};
   return k;
 }

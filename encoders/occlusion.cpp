@@ -209,9 +209,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     for (auto* v : {&ws.hx, &ws.hy, &ws.hz}) v->resize(m);
     for (auto* v : {&ws.vkey, &ws.vhash}) v->resize(m);
   }
-  if (ws.q0.empty()) {
-    for (auto* v : {&ws.q0, &ws.q1, &ws.q2}) v->resize(kJitterBlock);
-    for (auto* v : {&ws.a0, &ws.a1, &ws.a2}) v->resize(kJitterBlock);
+  if (ws.e0.empty()) {
+    for (auto* v : {&ws.e0, &ws.e1, &ws.e2}) v->resize(kJitterBlock);
     ws.vg.resize(kJitterBlock);
   }
   VoxelJob vj{};
@@ -276,12 +275,9 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     jj.shift = table_shift(r);
     const JitterOut jo{
         {ws.proj[0].sacc[r].data(), ws.proj[1].sacc[r].data(), ws.proj[2].sacc[r].data()},
-        ws.q0.data(),
-        ws.q1.data(),
-        ws.q2.data(),
-        ws.a0.data(),
-        ws.a1.data(),
-        ws.a2.data(),
+        ws.e0.data(),
+        ws.e1.data(),
+        ws.e2.data(),
         ws.vg.data(),
         range};
     kern.jitter(jj, jo);

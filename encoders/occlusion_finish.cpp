@@ -30,7 +30,11 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
       const float top = occlusion_kernels().occlusion_plane(
           pr.sacc[r].data(), ws.count_shift, ws.inv_scale, S, b.r0, b.r1, c0, c0 + w - 1, plane,
           ws.plane_scratch.data());
-      if (!zero && image_ops::u8_applies(S, b)) {
+      // The cells can be scaled first when the minimum is 0: the grown box
+      // leaves a pixel out, or (checked only then) some pixel's whole
+      // neighbourhood is 0.
+      if (!zero && (image_ops::u8_applies(S, b) ||
+                    (S <= image_ops::kMaxU8Size && image_ops::has_zero_neighbourhood(plane, S)))) {
         // Scaled, then dilated as bytes (the same values, see image_ops);
         // the kernel clears the plane (its non-zero cells lie in b).
         image_ops::dilate_scale_u8(plane, S, b, top, ws.plane8.data(), img8);

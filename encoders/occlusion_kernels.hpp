@@ -91,13 +91,11 @@ struct JitterOut {
   // size * size + 16 each; the 16 dummy cells collect the corners outside
   // the cuboid (their contents mean nothing and are never read).
   uint64_t* acc[3];
-  // Scratch, kJitterBlock each.
-  int32_t* q0;
-  int32_t* q1;
-  int32_t* q2;
-  uint32_t* a0;
-  uint32_t* a1;
-  uint32_t* a2;
+  // Scratch, kJitterBlock each: per projection the corners' cells (low 32
+  // bits) and fixed-point values (high 32 bits).
+  uint64_t* e0;
+  uint64_t* e1;
+  uint64_t* e2;
   float* g;
   // Inside corners: min, max of the cell along hand x, y, z; their count.
   int32_t* range;  // 7

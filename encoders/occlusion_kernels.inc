@@ -336,10 +336,9 @@ __attribute__((noinline)) void quantiles(const uint64_t* __restrict hash, int n,
 // cell coordinates of the points inside. All lanes 32 bits wide: one loop
 // vectorizes at full width.
 __attribute__((noinline)) void shifted_cells(const JitterJob& j, int begin, int n,
-                                             const float* __restrict g, int32_t* __restrict q0,
-                                             int32_t* __restrict q1, int32_t* __restrict q2,
-                                             uint32_t* __restrict a0, uint32_t* __restrict a1,
-                                             uint32_t* __restrict a2, int32_t* range) {
+                                             const float* __restrict g, uint64_t* __restrict w0,
+                                             uint64_t* __restrict w1, uint64_t* __restrict w2,
+                                             int32_t* range) {
   const int S = j.size, dummy = S * S, last = S - 1;
   const float* __restrict hx = j.hx + begin;
   const float* __restrict hy = j.hy + begin;
@@ -365,13 +364,17 @@ __attribute__((noinline)) void shifted_cells(const JitterJob& j, int begin, int 
               t2 = static_cast<int>(e2 * k2);
     const int a = t0 < last ? t0 : last, b = t1 < last ? t1 : last, c = t2 < last ? t2 : last;
     const int d = dummy + (i & 15);
-    q0[i] = inside ? (last - a) * S + b : d;
-    q1[i] = inside ? (last - c) * S + b : d;
-    q2[i] = inside ? (last - c) * S + a : d;
+    const uint32_t q0 = static_cast<uint32_t>(inside ? (last - a) * S + b : d);
+    const uint32_t q1 = static_cast<uint32_t>(inside ? (last - c) * S + b : d);
+    const uint32_t q2 = static_cast<uint32_t>(inside ? (last - c) * S + a : d);
     // Outside corners add nothing (their values may be out of range).
-    a0[i] = inside ? static_cast<uint32_t>(static_cast<int>(e2 * iu2)) : 0u;
-    a1[i] = inside ? static_cast<uint32_t>(static_cast<int>(e0 * iu0)) : 0u;
-    a2[i] = inside ? static_cast<uint32_t>(static_cast<int>(e1 * iu1)) : 0u;
+    const uint32_t a0 = inside ? static_cast<uint32_t>(static_cast<int>(e2 * iu2)) : 0u;
+    const uint32_t a1 = inside ? static_cast<uint32_t>(static_cast<int>(e0 * iu0)) : 0u;
+    const uint32_t a2 = inside ? static_cast<uint32_t>(static_cast<int>(e1 * iu1)) : 0u;
+    // Cell and value in one word: the scatter loads one entry per update.
+    w0[i] = uint64_t{a0} << 32 | q0;
+    w1[i] = uint64_t{a1} << 32 | q1;
+    w2[i] = uint64_t{a2} << 32 | q2;
     // Written as "x < m ? x : m" (min_i's operand order does not vectorize).
     const int am = inside ? a : S, bm = inside ? b : S, cm = inside ? c : S;
     const int ax = inside ? a : -1, bx = inside ? b : -1, cx = inside ? c : -1;
@@ -409,19 +412,17 @@ void jitter(const JitterJob& j, const JitterOut& o) {
   for (int begin = 0; begin < j.n; begin += kJitterBlock) {
     const int n = min_i(kJitterBlock, j.n - begin);
     quantiles(j.hash + begin, n, j.shift, j.table, o.g);
-    shifted_cells(j, begin, n, o.g, o.q0, o.q1, o.q2, o.a0, o.a1, o.a2, range);
-    const int32_t* __restrict q0 = o.q0;
-    const int32_t* __restrict q1 = o.q1;
-    const int32_t* __restrict q2 = o.q2;
-    const uint32_t* __restrict a0 = o.a0;
-    const uint32_t* __restrict a1 = o.a1;
-    const uint32_t* __restrict a2 = o.a2;
+    shifted_cells(j, begin, n, o.g, o.e0, o.e1, o.e2, range);
+    const uint64_t* __restrict e0 = o.e0;
+    const uint64_t* __restrict e1 = o.e1;
+    const uint64_t* __restrict e2 = o.e2;
     // One loop of three independent read-modify-writes (a third faster than
     // three loops on the machine this was tuned on).
     for (int i = 0; i < n; ++i) {
-      acc0[q0[i]] += unit + a0[i];
-      acc1[q1[i]] += unit + a1[i];
-      acc2[q2[i]] += unit + a2[i];
+      const uint64_t u0 = e0[i], u1 = e1[i], u2 = e2[i];
+      acc0[static_cast<uint32_t>(u0)] += unit + (u0 >> 32);
+      acc1[static_cast<uint32_t>(u1)] += unit + (u1 >> 32);
+      acc2[static_cast<uint32_t>(u2)] += unit + (u2 >> 32);
     }
   }
 }

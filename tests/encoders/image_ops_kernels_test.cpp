@@ -262,6 +262,43 @@ TEST(ImageOps, UntouchedNeighbourhoodMatchesBruteForce) {
   EXPECT_GT(no, 50);
 }
 
+// The float-plane question (occlusion planes): exactly the pixels whose 3x3
+// neighbourhood holds only zeros, on every ISA, for sizes below and above a
+// vector's width.
+TEST(ImageOpsKernels, ZeroNeighbourhoodMatchesBruteForceOnEveryIsa) {
+  std::mt19937 rng(test_seed() + 31);
+  std::vector<Isa> isas{Isa::Scalar};
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (cpu_supports(isa)) isas.push_back(isa);
+  int yes = 0, no = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const int size = 1 + static_cast<int>(rng() % image_ops::kMaxU8Size);
+    const int p = size + 2;
+    const double q = (trial % 20) / 19.0;  // from empty to full
+    // Exactly the padded plane, so that a read past it would be caught by
+    // the sanitizers.
+    std::vector<float> plane(static_cast<size_t>(p) * p, 0.f);
+    for (int r = 0; r < size; ++r)
+      for (int c = 0; c < size; ++c)
+        if (std::uniform_real_distribution<double>(0, 1)(rng) < q)
+          plane[(r + 1) * p + c + 1] = (rng() % 3 == 0) ? 1e-30f : float(rng() % 1000) + 0.5f;
+    bool want = false;
+    for (int r = 1; r <= size && !want; ++r)
+      for (int c = 1; c <= size && !want; ++c) {
+        bool any = false;
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) any |= plane[(r + dr) * p + c + dc] != 0.f;
+        want = !any;
+      }
+    for (Isa isa : isas)
+      ASSERT_EQ(image_ops::image_kernels(isa).has_zero_neighbourhood(plane.data(), size), want)
+          << isa_name(isa) << " trial " << trial << " size " << size << " q " << q;
+    (want ? yes : no)++;
+  }
+  EXPECT_GT(yes, 50);
+  EXPECT_GT(no, 50);
+}
+
 TEST(ImageOpsKernels, ByteToFloatAndMedianMatchScalarOnEveryIsa) {
   std::mt19937 rng(test_seed() + 13);
   std::vector<Isa> isas{Isa::Scalar};

@@ -285,25 +285,20 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     const int cells = 60 * 60;
     struct Buffers {
       std::vector<uint64_t> acc[3];
-      std::vector<int32_t> q0, q1, q2;
-      std::vector<uint32_t> a0, a1, a2;
+      std::vector<uint64_t> e0, e1, e2;
       std::vector<float> g;
       int32_t range[7];
       Buffers() {
         const int B = grasp_detail::kJitterBlock;
         for (auto& a : acc) a.assign(60 * 60 + 16, 0);
-        for (auto* v : {&q0, &q1, &q2}) v->resize(B);
-        for (auto* v : {&a0, &a1, &a2}) v->resize(B);
+        for (auto* v : {&e0, &e1, &e2}) v->resize(B);
         g.resize(B);
       }
       JitterOut out() {
         return {{acc[0].data(), acc[1].data(), acc[2].data()},
-                q0.data(),
-                q1.data(),
-                q2.data(),
-                a0.data(),
-                a1.data(),
-                a2.data(),
+                e0.data(),
+                e1.data(),
+                e2.data(),
                 g.data(),
                 range};
       }
