@@ -115,6 +115,12 @@ bool has_zero_neighbourhood(const float* plane, int size) {
   return k.has_zero_neighbourhood(plane, size);
 }
 
+void means_scale_u8(const float* mean, int size, const Box& t, float top, float known_max,
+                    uint8_t* plane, uint8_t* out) {
+  static const ImageKernels& k = image_kernels(active_isa());
+  k.means_scale_u8(mean, size, t, top, known_max, plane, out);
+}
+
 void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
                      uint8_t* out) {
   static const ImageKernels& k = image_kernels(active_isa());

@@ -64,6 +64,13 @@ bool has_zero_neighbourhood(const float* plane, int size);
 // values in [0, known_max]; it is cleared (every float it read is 0 after).
 void dilate_scale_u8(float* in, int size, const Box& touched, float known_max, uint8_t* plane,
                      uint8_t* out);
+// dilate_scale_u8 of the padded plane max(top - mean, 0) without making it:
+// mean holds the cells of rows t.r0..t.r1, columns t.c0..t.c1 (cell (y, x)
+// at (y - t.r0) * size + x - t.c0; +inf for an empty cell), the others are
+// empty; known_max is the plane's largest value. `plane` and `out` as
+// dilate_scale_u8's.
+void means_scale_u8(const float* mean, int size, const Box& t, float top, float known_max,
+                    uint8_t* plane, uint8_t* out);
 // Up to four channels at once, packed in 32-bit pixels (channel k in byte
 // k, the others 0): a packed plane has rows of 64 pixels (kPackedPlaneWords
 // in all) and follows the 8-bit planes' rules; dilation is per byte.
@@ -95,6 +102,8 @@ struct ImageKernels {
   void (*dilate_packed)(uint32_t* plane, int size, const Box& touched, uint32_t* out);
   void (*unpack_to_float)(const uint32_t* in, int n, int count, float* const* out);
   bool (*has_zero_neighbourhood)(const float* plane, int size);
+  void (*means_scale_u8)(const float* mean, int size, const Box& t, float top, float known_max,
+                         uint8_t* plane, uint8_t* out);
 };
 const ImageKernels& image_kernels(Isa isa);
 

@@ -192,6 +192,33 @@ void dilate_scale_u8(float* in, int size, const Box& t, float known_max, uint8_t
   dilate_bytes(plane, size, t, out);
 }
 
+void means_scale_u8(const float* mean, int size, const Box& t, float top, float known_max,
+                    uint8_t* plane, uint8_t* out) {
+  // As dilate_scale_u8 on the plane max(top - mean, 0), made row by row
+  // from the means (an empty cell's +inf gives 0) without the float plane.
+  const Scaler s = scaler_for(0.f, known_max);
+  const int n = t.c1 - t.c0 + 1;
+  const vf vtop = vset(top), zero = vset(0.f);
+  for (int r = t.r0; r <= t.r1; ++r) {
+    const float* m = mean + (r - t.r0) * size;
+    uint8_t* dst = plane + (r + 1) * 64 + t.c0 + 1;
+    if (n < kLanes) {
+      for (int j = 0; j < n; ++j) {
+        const float v = top - m[j];
+        dst[j] = static_cast<uint8_t>(scale_one(v > 0.f ? v : 0.f, s.fa, s.fb));
+      }
+      continue;
+    }
+    const int last = n - kLanes;
+    for (int j = 0;; j += kLanes) {
+      if (j > last) j = last;  // the last vector overlaps: the same bytes again
+      narrow(s(vmax(vsub(vtop, vload(m + j)), zero)), dst + j);
+      if (j == last) break;
+    }
+  }
+  dilate_bytes(plane, size, t, out);
+}
+
 void scale_pack(const float* const* v, const float* top, int count, int n, uint32_t* out) {
   Scaler s[4] = {scaler_for(0.f, 0.f), scaler_for(0.f, 0.f), scaler_for(0.f, 0.f),
                  scaler_for(0.f, 0.f)};
@@ -320,7 +347,8 @@ bool has_zero_neighbourhood(const float* in, int size) {
 
 const ImageKernels& kernels() {
   static const ImageKernels k{
-      &dilate_scale, &dilate_scale_u8, &u8_to_float,     &median3_u8,
-      &scale_pack,   &dilate_packed,   &unpack_to_float, &has_zero_neighbourhood};
+      &dilate_scale,  &dilate_scale_u8, &u8_to_float,     &median3_u8,
+      &scale_pack,    &dilate_packed,   &unpack_to_float, &has_zero_neighbourhood,
+      &means_scale_u8};
   return k;
 }

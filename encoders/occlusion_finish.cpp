@@ -27,14 +27,25 @@ void finish_occlusion(const Job& job, const Setup& st, Workspace& ws, int p, flo
       // allows: the extra cells are empty, so they come out 0 as they are.
       const int w = std::min(S, (b.c1 - b.c0 + 8) & ~7);
       const int c0 = std::max(0, std::min(b.c0, S - w));
+      if (!zero && image_ops::u8_applies(S, b)) {
+        // The minimum is 0 (the grown box leaves a pixel out): the cells'
+        // means scaled straight to bytes, then dilated as bytes (the same
+        // values as scaling the dilated float plane, see image_ops).
+        float mean_top;
+        const float largest = occlusion_kernels().occlusion_means(
+            pr.sacc[r].data(), ws.count_shift, ws.inv_scale, S, b.r0, b.r1, c0, c0 + w - 1,
+            ws.plane_scratch.data(), &mean_top);
+        image_ops::means_scale_u8(ws.plane_scratch.data(), S, {b.r0, b.r1, c0, c0 + w - 1},
+                                  mean_top, largest, ws.plane8.data(), img8);
+        pr.sbox[r] = {1 << 30, -1, 1 << 30, -1};
+        continue;
+      }
       const float top = occlusion_kernels().occlusion_plane(
           pr.sacc[r].data(), ws.count_shift, ws.inv_scale, S, b.r0, b.r1, c0, c0 + w - 1, plane,
           ws.plane_scratch.data());
-      // The cells can be scaled first when the minimum is 0: the grown box
-      // leaves a pixel out, or (checked only then) some pixel's whole
-      // neighbourhood is 0.
-      if (!zero && (image_ops::u8_applies(S, b) ||
-                    (S <= image_ops::kMaxU8Size && image_ops::has_zero_neighbourhood(plane, S)))) {
+      // The grown box is the whole image: the cells can still be scaled
+      // first if some pixel's whole neighbourhood is 0 (the minimum).
+      if (!zero && S <= image_ops::kMaxU8Size && image_ops::has_zero_neighbourhood(plane, S)) {
         // Scaled, then dilated as bytes (the same values, see image_ops);
         // the kernel clears the plane (its non-zero cells lie in b).
         image_ops::dilate_scale_u8(plane, S, b, top, ws.plane8.data(), img8);

@@ -123,6 +123,12 @@ struct OcclusionKernels {
   // `scratch` holds S * S floats.
   float (*occlusion_plane)(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
                            int c0, int c1, float* plane, float* scratch);
+  // occlusion_plane's first half: the cells' means into scratch (rows of S
+  // from (r0, c0): cell (y, x) at (y - r0) * S + x - c0; +inf for an empty
+  // cell) and their largest in *top; clears the accumulators; returns the
+  // largest value of the plane, top - (smallest mean).
+  float (*occlusion_means)(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
+                           int c0, int c1, float* scratch, float* top);
   // out[i] = median of a[i], b[i], c[i] (the three-realization channel).
   void (*median3)(const float* a, const float* b, const float* c, int n, float* out);
 };

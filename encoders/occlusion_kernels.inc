@@ -428,22 +428,23 @@ void jitter(const JitterJob& j, const JitterOut& o) {
 }
 
 // Non-negative floats order like their bit patterns: the maxima and minima
-// in occlusion_plane are integer reductions, which vectorize (float ones
+// in occlusion_means are integer reductions, which vectorize (float ones
 // would need -ffast-math).
-float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
-                      int c0, int c1, float* plane, float* scratch) {
-  const int P = S + 2, w = c1 - c0 + 1;
+float occlusion_means(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
+                      int c0, int c1, float* scratch, float* top_out) {
+  const int w = c1 - c0 + 1;
   const uint64_t mask = (uint64_t{1} << count_shift) - 1;
   const float inv = static_cast<float>(inv_scale);
-  // Pass 1, one flat run of cells from (r0, c0) to (r1, c1) (the cells
-  // between rows outside the box are empty): the means into scratch (-1 for
-  // an empty cell), their largest (top) and the smallest of the non-empty
-  // cells; the accumulators are cleared as they are read. An empty cell has
-  // sum 0, so its "mean" is 0 and cannot raise the top. One loop, so one
-  // reduction rather than one per row.
+  // One flat run of cells from (r0, c0) to (r1, c1) (the cells between rows
+  // outside the box are empty): the means into scratch (+inf for an empty
+  // cell), their largest (top) and the smallest of the non-empty cells; the
+  // accumulators are cleared as they are read. An empty cell has sum 0, so
+  // its "mean" is 0 and cannot raise the top. One loop, so one reduction
+  // rather than one per row.
   const int first = r0 * S + c0, count = (r1 - r0) * S + w;
   uint64_t* __restrict ar = acc + first;
   float* __restrict mean = scratch;
+  const float empty = __builtin_inff();
   int32_t top_bits = 0, low_bits = 0x7f800000;  // +inf
   for (int i = 0; i < count; ++i) {
     const uint64_t a = ar[i];
@@ -455,7 +456,7 @@ float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, i
     const float c = static_cast<float>(static_cast<int64_t>(a >> count_shift));
     const float sum = static_cast<float>(static_cast<int64_t>(a & mask));
     const float m = sum / (c > 1.f ? c : 1.f) * inv;
-    mean[i] = a != 0 ? m : -1.f;
+    mean[i] = a != 0 ? m : empty;
     int32_t bits;
     __builtin_memcpy(&bits, &m, sizeof bits);
     top_bits = bits > top_bits ? bits : top_bits;
@@ -465,15 +466,29 @@ float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, i
   float top, low;
   __builtin_memcpy(&top, &top_bits, sizeof top);
   __builtin_memcpy(&low, &low_bits, sizeof low);
-  // Pass 2, row by row into the padded plane: top - mean where there are
-  // points (means are >= +0). Float subtraction is monotonic, so the largest
-  // value written is top - (smallest mean).
-  for (int y = r0; y <= r1; ++y) {
-    const float* __restrict mr = mean + (y - r0) * S;
-    float* __restrict pr = plane + (y + 1) * P + c0 + 1;
-    for (int x = 0; x < w; ++x) pr[x] = mr[x] >= 0.f ? top - mr[x] : 0.f;
-  }
+  *top_out = top;
+  // Float subtraction is monotonic, so the largest value is top - (smallest
+  // mean).
   return low_bits == 0x7f800000 ? 0.f : top - low;
+}
+
+float occlusion_plane(uint64_t* acc, int count_shift, double inv_scale, int S, int r0, int r1,
+                      int c0, int c1, float* plane, float* scratch) {
+  float top;
+  const float largest =
+      occlusion_means(acc, count_shift, inv_scale, S, r0, r1, c0, c1, scratch, &top);
+  // Row by row into the padded plane: top - mean where there are points
+  // (means are >= +0, an empty cell's +inf gives -inf, raised to 0).
+  const int P = S + 2, w = c1 - c0 + 1;
+  for (int y = r0; y <= r1; ++y) {
+    const float* __restrict mr = scratch + (y - r0) * S;
+    float* __restrict pr = plane + (y + 1) * P + c0 + 1;
+    for (int x = 0; x < w; ++x) {
+      const float v = top - mr[x];
+      pr[x] = v > 0.f ? v : 0.f;
+    }
+  }
+  return largest;
 }
 
 // The per-pixel median of three images: max(min(a, b), min(max(a, b), c)),
@@ -492,7 +507,7 @@ void median3(const float* __restrict a, const float* __restrict b, const float* 
 }  // namespace
 
 const OcclusionKernels& kernels() {
-  static const OcclusionKernels k{&mark_rays, &list_voxels,     &corners, &hashes,
-                                  &jitter,    &occlusion_plane, &median3};
+  static const OcclusionKernels k{&mark_rays, &list_voxels,     &corners,         &hashes,
+                                  &jitter,    &occlusion_plane, &occlusion_means, &median3};
   return k;
 }

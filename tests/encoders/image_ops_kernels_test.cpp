@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cstdint>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <vector>
@@ -161,6 +162,59 @@ TEST(ImageOpsKernels, DilateScaleU8MatchesDefinitionOnEveryIsa) {
   }
   EXPECT_GT(compared, 100);
   EXPECT_GT(refused, 10);
+}
+
+// The occlusion planes' byte path: cell means (+inf = empty) scaled to bytes
+// and dilated give the definition applied to the plane max(top - mean, 0),
+// for widths below and above a vector, and leave the 8-bit plane zero.
+TEST(ImageOpsKernels, MeansScaleU8MatchesDefinitionOnEveryIsa) {
+  std::mt19937 rng(test_seed() + 37);
+  std::vector<Isa> isas{Isa::Scalar};
+  for (Isa isa : {Isa::Avx2, Isa::Avx512})
+    if (cpu_supports(isa)) isas.push_back(isa);
+  int compared = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    const int size = 5 + static_cast<int>(rng() % (image_ops::kMaxU8Size - 4));
+    const int p = size + 2;
+    int r0 = static_cast<int>(rng() % size), c0 = static_cast<int>(rng() % size);
+    int r1 = r0 + static_cast<int>(rng() % (size - r0)),
+        c1 = c0 + static_cast<int>(rng() % (size - c0));
+    if (trial % 10 == 1) r1 = r0, c1 = c0;
+    if (trial % 10 == 2) r0 = 0, r1 = size - 1, c0 = 2, c1 = size - 1;
+    const image_ops::Box box{r0, r1, c0, c1};
+    if (!image_ops::u8_applies(size, box)) continue;
+    const int w = c1 - c0 + 1;
+    std::vector<float> mean(static_cast<size_t>(r1 - r0 + 1) * size, 1e9f);
+    float top = 0, low = std::numeric_limits<float>::infinity();
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) {
+        float& m = mean[(r - r0) * size + c - c0];
+        m = rng() % 4 ? (trial % 3 ? std::uniform_real_distribution<float>(0, 1)(rng)
+                                   : static_cast<float>(rng() % 8) / 7.f)
+                      : std::numeric_limits<float>::infinity();
+        if (m <= 1.f) top = std::max(top, m), low = std::min(low, m);
+      }
+    const float largest = low <= 1.f ? top - low : 0.f;
+    std::vector<float> plane(p * p, 0.f);
+    for (int r = r0; r <= r1; ++r)
+      for (int c = c0; c <= c1; ++c) {
+        const float m = mean[(r - r0) * size + c - c0];
+        plane[(r + 1) * p + c + 1] = m <= 1.f ? top - m : 0.f;
+      }
+    const std::vector<float> want = reference({plane}, size)[0];
+    for (Isa isa : isas) {
+      std::vector<uint8_t> plane8(image_ops::kU8PlaneBytes, 0), out(size * size + 64, 99);
+      image_ops::image_kernels(isa).means_scale_u8(mean.data(), size, box, top, largest,
+                                                   plane8.data(), out.data());
+      for (int i = 0; i < size * size; ++i)
+        ASSERT_EQ(static_cast<float>(out[i]), want[i])
+            << isa_name(isa) << " trial " << trial << " size " << size << " width " << w
+            << " pixel " << i;
+      ASSERT_EQ(std::count(plane8.begin(), plane8.end(), 0), static_cast<long>(plane8.size()));
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100);
 }
 
 // Up to four channels packed in 32-bit pixels: their cells scaled as a list,
