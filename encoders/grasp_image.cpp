@@ -173,7 +173,7 @@ void update_projection(CellAcc* __restrict acc, int* __restrict touched, int& nt
                        const uint32_t* __restrict weight, const double* __restrict value,
                        const uint32_t* __restrict index, int n) {
   int nt = ntouched;
-  for (int e = 0; e < n; ++e) {
+  auto one = [&](int e) {
     const int c = cell[e];
     CellAcc& a = acc[c];
     const uint64_t k = key[e], old = a.key;
@@ -184,7 +184,17 @@ void update_projection(CellAcc* __restrict acc, int* __restrict touched, int& nt
     const uint32_t better = 0u - static_cast<uint32_t>(k > old);
     a.key = k > old ? k : old;
     a.win ^= (a.win ^ index[e]) & better;
+  };
+  // The two halves of the buffer interleaved: points next to each other in
+  // scan order often share a cell, and updates of one cell back to back wait
+  // for each other through memory. (Counts, keys and winners do not depend
+  // on the order; the height sums are double sums of a few values.)
+  const int h = n / 2;
+  for (int e = 0; e < h; ++e) {
+    one(e);
+    one(e + h);
   }
+  if (n & 1) one(n - 1);
   ntouched = nt;
 }
 
