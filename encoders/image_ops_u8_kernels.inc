@@ -169,14 +169,26 @@ void dilate_bytes(uint8_t* plane, int size, const Box& t, uint8_t* out) {
   // spill): the zero rows dilate to 0. The loads of whole vectors reach past
   // a row's 64 bytes into the next row only in lanes past the image columns.
   zero_bytes(out, g0 * size);
-  for (int r = g0; r <= g1; ++r) {
-    const uint8_t* a = plane + r * 64;
-    for (int j = 0; j < size; j += kBytes) {
-      const vb c0 = bmax(bload(a + j), bmax(bload(a + 64 + j), bload(a + 128 + j)));
-      const vb c1 = bmax(bload(a + j + 1), bmax(bload(a + 65 + j), bload(a + 129 + j)));
-      const vb c2 = bmax(bload(a + j + 2), bmax(bload(a + 66 + j), bload(a + 130 + j)));
-      bstore(out + r * size + j, bmax(c0, bmax(c1, c2)));
+  // Column blocks of one vector, each run down the rows: per padded row the
+  // max of three neighbours once, then the max of three such rows (the
+  // 3x3 max). With several blocks the last overlaps the one before (the
+  // same bytes again), so no store spills into a row already written; a
+  // single block's spill goes into the next row, written after it.
+  const int last = size > kBytes ? size - kBytes : 0;
+  for (int j = 0;; j += kBytes) {
+    if (j > last) j = last;
+    auto across = [&](int padded_row) {
+      const uint8_t* a = plane + padded_row * 64 + j;
+      return bmax(bload(a), bmax(bload(a + 1), bload(a + 2)));
+    };
+    vb above = across(g0), here = across(g0 + 1);
+    for (int r = g0; r <= g1; ++r) {
+      const vb below = across(r + 2);
+      bstore(out + r * size + j, bmax(above, bmax(here, below)));
+      above = here;
+      here = below;
     }
+    if (j == last) break;
   }
   zero_bytes(out + (g1 + 1) * size, (size - 1 - g1) * size);
   for (int r = t.r0; r <= t.r1; ++r) zero_bytes(plane + (r + 1) * 64, 64);
@@ -243,16 +255,23 @@ void dilate_packed(uint32_t* plane, int size, const Box& t, uint32_t* out) {
   // As dilate_bytes, on 32-bit pixels (each byte dilated on its own): rows
   // of 64 pixels; whole vectors may spill past a row, overwritten later.
   zero_bytes(reinterpret_cast<uint8_t*>(out), g0 * size * 4);
-  for (int r = g0; r <= g1; ++r) {
-    const uint8_t* a = reinterpret_cast<const uint8_t*>(plane + r * 64);
-    uint8_t* o = reinterpret_cast<uint8_t*>(out + r * size);
-    for (int j = 0; j < size; j += kPx) {
-      const uint8_t* q = a + 4 * j;
-      const vb c0 = bmax(bload(q), bmax(bload(q + 256), bload(q + 512)));
-      const vb c1 = bmax(bload(q + 4), bmax(bload(q + 260), bload(q + 516)));
-      const vb c2 = bmax(bload(q + 8), bmax(bload(q + 264), bload(q + 520)));
-      bstore(o + 4 * j, bmax(c0, bmax(c1, c2)));
+  // As dilate_bytes: column blocks down the rows, the last block
+  // overlapping.
+  const int last = size > kPx ? size - kPx : 0;
+  for (int j = 0;; j += kPx) {
+    if (j > last) j = last;
+    auto across = [&](int padded_row) {
+      const uint8_t* a = reinterpret_cast<const uint8_t*>(plane + padded_row * 64 + j);
+      return bmax(bload(a), bmax(bload(a + 4), bload(a + 8)));
+    };
+    vb above = across(g0), here = across(g0 + 1);
+    for (int r = g0; r <= g1; ++r) {
+      const vb below = across(r + 2);
+      bstore(reinterpret_cast<uint8_t*>(out + r * size + j), bmax(above, bmax(here, below)));
+      above = here;
+      here = below;
     }
+    if (j == last) break;
   }
   zero_bytes(reinterpret_cast<uint8_t*>(out + (g1 + 1) * size), (size - 1 - g1) * size * 4);
   for (int r = t.r0; r <= t.r1; ++r)
