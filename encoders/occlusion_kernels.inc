@@ -350,7 +350,74 @@ __attribute__((noinline)) void shifted_cells(const JitterJob& j, int begin, int 
   const float iu0 = j.iu0 * j.scale, iu1 = j.iu1 * j.scale, iu2 = j.iu2 * j.scale;
   int lo0 = range[0], hi0 = range[1], lo1 = range[2], hi1 = range[3], lo2 = range[4],
       hi2 = range[5], count = range[6];
-  for (int i = 0; i < n; ++i) {
+  int i = 0;
+#if defined(__AVX512F__)
+  // The loop below written out for AVX-512: the same operations lane by
+  // lane, but each projection's cells and values interleaved into their
+  // 64-bit words with two unpacks (the words of 16 corners come out in the
+  // order 0 1 4 5 8 9 12 13, 2 3 6 7 ...: the scatter adds integers, so the
+  // order does not matter).
+  {
+    const __m512 vjh0 = _mm512_set1_ps(jh0), vjh1 = _mm512_set1_ps(jh1), vjh2 = _mm512_set1_ps(jh2);
+    const __m512 vx0 = _mm512_set1_ps(x0), vx1 = _mm512_set1_ps(x1), vy0 = _mm512_set1_ps(y0),
+                 vy1 = _mm512_set1_ps(y1), vz0 = _mm512_set1_ps(z0), vz1 = _mm512_set1_ps(z1);
+    const __m512 vk0 = _mm512_set1_ps(k0), vk1 = _mm512_set1_ps(k1), vk2 = _mm512_set1_ps(k2);
+    const __m512 vu0 = _mm512_set1_ps(iu0), vu1 = _mm512_set1_ps(iu1), vu2 = _mm512_set1_ps(iu2);
+    const __m512i vlast = _mm512_set1_epi32(last), vS = _mm512_set1_epi32(S);
+    const __m512i vdummy =
+        _mm512_add_epi32(_mm512_set1_epi32(dummy),
+                         _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15));
+    __m512i vlo0 = _mm512_set1_epi32(lo0), vhi0 = _mm512_set1_epi32(hi0);
+    __m512i vlo1 = _mm512_set1_epi32(lo1), vhi1 = _mm512_set1_epi32(hi1);
+    __m512i vlo2 = _mm512_set1_epi32(lo2), vhi2 = _mm512_set1_epi32(hi2);
+    auto store_words = [](uint64_t* w, __m512i q, __m512i a) {
+      _mm512_storeu_si512(w, _mm512_unpacklo_epi32(q, a));
+      _mm512_storeu_si512(w + 8, _mm512_unpackhi_epi32(q, a));
+    };
+    for (; i + 16 <= n; i += 16) {
+      const __m512 gv = _mm512_loadu_ps(g + i);
+      const __m512 qx = _mm512_add_ps(_mm512_loadu_ps(hx + i), _mm512_mul_ps(gv, vjh0));
+      const __m512 qy = _mm512_add_ps(_mm512_loadu_ps(hy + i), _mm512_mul_ps(gv, vjh1));
+      const __m512 qz = _mm512_add_ps(_mm512_loadu_ps(hz + i), _mm512_mul_ps(gv, vjh2));
+      __mmask16 in = _mm512_cmp_ps_mask(qx, vx0, _CMP_GT_OQ);
+      in = _mm512_mask_cmp_ps_mask(in, qx, vx1, _CMP_LT_OQ);
+      in = _mm512_mask_cmp_ps_mask(in, qy, vy0, _CMP_GT_OQ);
+      in = _mm512_mask_cmp_ps_mask(in, qy, vy1, _CMP_LT_OQ);
+      in = _mm512_mask_cmp_ps_mask(in, qz, vz0, _CMP_GT_OQ);
+      in = _mm512_mask_cmp_ps_mask(in, qz, vz1, _CMP_LT_OQ);
+      const __m512 e0 = _mm512_sub_ps(qx, vx0), e1 = _mm512_sub_ps(qy, vy0),
+                   e2 = _mm512_sub_ps(qz, vz0);
+      const __m512i a = _mm512_min_epi32(_mm512_cvttps_epi32(_mm512_mul_ps(e0, vk0)), vlast);
+      const __m512i b = _mm512_min_epi32(_mm512_cvttps_epi32(_mm512_mul_ps(e1, vk1)), vlast);
+      const __m512i c = _mm512_min_epi32(_mm512_cvttps_epi32(_mm512_mul_ps(e2, vk2)), vlast);
+      const __m512i ra = _mm512_mullo_epi32(_mm512_sub_epi32(vlast, a), vS);
+      const __m512i rc = _mm512_mullo_epi32(_mm512_sub_epi32(vlast, c), vS);
+      const __m512i q0 = _mm512_mask_add_epi32(vdummy, in, ra, b);
+      const __m512i q1 = _mm512_mask_add_epi32(vdummy, in, rc, b);
+      const __m512i q2 = _mm512_mask_add_epi32(vdummy, in, rc, a);
+      const __m512i a0 = _mm512_maskz_cvttps_epi32(in, _mm512_mul_ps(e2, vu2));
+      const __m512i a1 = _mm512_maskz_cvttps_epi32(in, _mm512_mul_ps(e0, vu0));
+      const __m512i a2 = _mm512_maskz_cvttps_epi32(in, _mm512_mul_ps(e1, vu1));
+      store_words(w0 + i, q0, a0);
+      store_words(w1 + i, q1, a1);
+      store_words(w2 + i, q2, a2);
+      vlo0 = _mm512_mask_min_epi32(vlo0, in, vlo0, a);
+      vlo1 = _mm512_mask_min_epi32(vlo1, in, vlo1, b);
+      vlo2 = _mm512_mask_min_epi32(vlo2, in, vlo2, c);
+      vhi0 = _mm512_mask_max_epi32(vhi0, in, vhi0, a);
+      vhi1 = _mm512_mask_max_epi32(vhi1, in, vhi1, b);
+      vhi2 = _mm512_mask_max_epi32(vhi2, in, vhi2, c);
+      count += __builtin_popcount(in);
+    }
+    lo0 = _mm512_reduce_min_epi32(vlo0);
+    lo1 = _mm512_reduce_min_epi32(vlo1);
+    lo2 = _mm512_reduce_min_epi32(vlo2);
+    hi0 = _mm512_reduce_max_epi32(vhi0);
+    hi1 = _mm512_reduce_max_epi32(vhi1);
+    hi2 = _mm512_reduce_max_epi32(vhi2);
+  }
+#endif
+  for (; i < n; ++i) {
     const float qx = hx[i] + g[i] * jh0;
     const float qy = hy[i] + g[i] * jh1;
     const float qz = hz[i] + g[i] * jh2;
