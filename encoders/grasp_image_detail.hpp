@@ -169,6 +169,12 @@ struct Accum {
 void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A, int p, float* out,
                        bool zero);
 
+// The hand-frame box that every marked position whose voxel's low corner
+// lies within reach[a] of the cuboid (per hand axis a) lies in, for voxels of
+// size h (occlusion.cpp: the derivation).
+void occlusion_mark_region(const Setup& st, double h, const double reach[3], double elo[3],
+                           double ehi[3]);
+
 // Marks the occluded voxels that can reach the cuboid and accumulates their
 // jittered low corners (all realizations). Returns the voxels in the cuboid.
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]);

@@ -87,6 +87,62 @@ double occlusion_jitter(int ix, int iy, int iz, int realization) {
 
 namespace grasp_detail {
 
+void occlusion_mark_region(const Setup& st, double h, const double reach[3], double elo[3],
+                           double ehi[3]) {
+  // A position q (world) marks the voxel of low corner c = h trunc(q / h),
+  // so per world axis b, e_b = q_b - c_b lies in [0, h) when q_b >= 0 and in
+  // (-h, 0] when q_b < 0 (truncation toward zero). In the hand frame
+  // (p_h = R (p - s)), q_a - c_a = sum_b R_ab e_b, so q_a lies in
+  // [c_a + dlo_a, c_a + dhi_a] with dlo_a = sum_b min(R_ab e_b),
+  // dhi_a = sum_b max(R_ab e_b) over the e_b range of axis b:
+  //   q_b >= 0:  R_ab e_b in [min(0, R_ab h), max(0, R_ab h)],
+  //   q_b < 0:   R_ab e_b in [min(0, -R_ab h), max(0, -R_ab h)],
+  //   either:    R_ab e_b in [-|R_ab| h, |R_ab| h].
+  // A corner that matters lies in [lo_a - reach_a, hi_a + reach_a], so its
+  // marks lie in [lo_a - reach_a + dlo_a, hi_a + reach_a + dhi_a]; the width
+  // grows by h sum_b |R_ab| in all (half of the symmetric +-h sum_b |R_ab|)
+  // unless a world axis's range straddles 0.
+  //
+  // The sign of q_b: those positions lie in the box grown symmetrically
+  // (margin sym_a = reach_a + 1e-5 + h sum_b |R_ab| per side), 1e-5 inside it
+  // per hand axis, hence at least 1e-5 (sum_a |R_ab| >= 1 for a rotation)
+  // inside its world box per world axis, far more than the rounding of that
+  // box: if its low end is >= 0 every q_b > 0, if its high end is < 0 every
+  // q_b < 0, otherwise both sides count.
+  //
+  // + 10 um on every side: far above the rounding of the float ray clip and
+  // of the products here.
+  double sym_lo[3], sym_hi[3];
+  const double lo[3] = {st.x0, st.y0, st.z0}, hi[3] = {st.x1, st.y1, st.z1};
+  for (int a = 0; a < 3; ++a) {
+    const double sym =
+        reach[a] + 1e-5 +
+        h * (std::fabs(st.R[a][0]) + std::fabs(st.R[a][1]) + std::fabs(st.R[a][2]));
+    sym_lo[a] = lo[a] - sym;
+    sym_hi[a] = hi[a] + sym;
+  }
+  Eigen::Vector3d wlo, whi;
+  st.world_box(sym_lo, sym_hi, wlo, whi);
+  for (int a = 0; a < 3; ++a) {
+    double dlo = 0, dhi = 0;
+    for (int b = 0; b < 3; ++b) {
+      const double r = st.R[a][b] * h;
+      if (wlo[b] >= 0) {
+        dlo += std::min(0.0, r);
+        dhi += std::max(0.0, r);
+      } else if (whi[b] < 0) {
+        dlo += std::min(0.0, -r);
+        dhi += std::max(0.0, -r);
+      } else {
+        dlo -= std::fabs(r);
+        dhi += std::fabs(r);
+      }
+    }
+    elo[a] = lo[a] - reach[a] - 1e-5 + dlo;
+    ehi[a] = hi[a] + reach[a] + 1e-5 + dhi;
+  }
+}
+
 size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
   const EncoderCloud& cloud = *job.cloud;
   const double h = job.voxel, inv_h = 1.0 / h;
@@ -96,22 +152,19 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     for (float v : table) g = std::max(g, std::fabs(static_cast<double>(v)));
     return g;
   }();
-  // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame, and per
-  // hand axis a: the largest corner shift (reach) and the largest distance
-  // from a marked position to its voxel's low corner (|trunc(q/h)h - q| < h
-  // per world axis). Marks farther than both from the cuboid cannot matter.
+  // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame and, per
+  // hand axis, the largest corner shift (reach); corners farther than that
+  // from the cuboid cannot matter, and occlusion_mark_region gives the box
+  // the marked positions of those that can lie in.
   // (The jitter itself is float: reach covers its rounding, about 1e-9 m.)
   float jh[3];
-  double reach[3], margin[3];
+  double reach[3];
   for (int a = 0; a < 3; ++a) {
     jh[a] = static_cast<float>(kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]));
     reach[a] = gmax * std::fabs(static_cast<double>(jh[a])) + 1e-7;
-    // + 10 um: far above the rounding of the float ray clip.
-    margin[a] = reach[a] + 1e-5 +
-                h * (std::fabs(st.R[a][0]) + std::fabs(st.R[a][1]) + std::fabs(st.R[a][2]));
   }
-  const double elo[3] = {st.x0 - margin[0], st.y0 - margin[1], st.z0 - margin[2]};
-  const double ehi[3] = {st.x1 + margin[0], st.y1 + margin[1], st.z1 + margin[2]};
+  double elo[3], ehi[3];
+  occlusion_mark_region(st, h, reach, elo, ehi);
   Eigen::Vector3d wlo, whi;
   st.world_box(elo, ehi, wlo, whi);
   int lat_lo[3], dims[3];
