@@ -169,8 +169,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   st.world_box(elo, ehi, wlo, whi);
   int lat_lo[3], dims[3];
   for (int k = 0; k < 3; ++k) {
-    lat_lo[k] = static_cast<int>(std::floor(wlo[k] * inv_h)) - 1;
-    dims[k] = static_cast<int>(std::floor(whi[k] * inv_h)) + 1 - lat_lo[k] + 1;
+    lat_lo[k] = static_cast<int>((wlo[k] - 1e-5) * inv_h);
+    dims[k] = static_cast<int>((whi[k] + 1e-5) * inv_h) - lat_lo[k] + 1;
   }
   const size_t nvox = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
   // One byte per voxel of the box, all zero between candidates (list_voxels

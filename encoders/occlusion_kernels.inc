@@ -59,17 +59,27 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
     const float t1 = min_f(min_f(1.f, max_f(a0, b0)), min_f(max_f(a1, b1), max_f(a2, b2)));
     // t0 > t1: the ray misses (an empty range 1..0).
     const int miss = t0 > t1;
-    const int b = max_i(0, static_cast<int>(t0 * K - 0.5f));
-    const int e = min_i(last, static_cast<int>(t1 * K - 0.5f) + 1);
+    // b = ceil(t0 K - 0.5), e = floor(t1 K - 0.5) (t0, t1 clamped to
+    // [0, 1] first, so the conversions stay in range).
+    const float y0 = min_f(t0, 1.f) * K - 0.5f;
+    const int i0 = static_cast<int>(y0);
+    const int b = i0 + (static_cast<float>(i0) < y0);
+    const int e = min_i(last, static_cast<int>(max_f(t1, 0.f) * K + 0.5f) - 1);
     kb[i] = b | miss;
     ke[i] = e * (1 - miss);
   }
   const double ih = j.inv_h;
-  const int l0 = j.lat_lo[0], l1 = j.lat_lo[1], l2 = j.lat_lo[2];
-  const unsigned d0 = static_cast<unsigned>(j.dims[0]), d1 = static_cast<unsigned>(j.dims[1]),
-                 d2 = static_cast<unsigned>(j.dims[2]);
+  // Box index of lattice voxel (gx, gy, gz): (gz d1 + gy) d0 + gx - base, in
+  // wrapping 32-bit arithmetic (exact for the voxels of the box). Every mark
+  // the clip allows lies in the box (RayJob), so there is no per-axis test;
+  // min(index, dummy) only keeps a job that breaks that rule inside memory.
+  const uint32_t d0 = static_cast<uint32_t>(j.dims[0]), d1 = static_cast<uint32_t>(j.dims[1]);
+  const uint32_t base =
+      (static_cast<uint32_t>(j.lat_lo[2]) * d1 + static_cast<uint32_t>(j.lat_lo[1])) * d0 +
+      static_cast<uint32_t>(j.lat_lo[0]);
   const uint8_t slot = j.slot, next = static_cast<uint8_t>(j.slot + 1);
   const int dummy = j.dims[0] * j.dims[1] * j.dims[2];  // a slack byte past the box
+  const uint32_t udummy = static_cast<uint32_t>(dummy);
   // The marks of a run of rays one after another in idx (each ray's 16-lane
   // blocks overlap the next ray's start), then one pass storing them: no
   // loop exit per ray to mispredict. Runs of at most kRun marks keep idx in
@@ -116,12 +126,11 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
     const double* __restrict uz = j.ur[2] + kb[i];
     int32_t* __restrict out = idx + total;
     for (int t = 0; t < m16; ++t) {
-      const int ix = static_cast<int>((px + ux[t]) * ih) - l0;
-      const int iy = static_cast<int>((py + uy[t]) * ih) - l1;
-      const int iz = static_cast<int>((pz + uz[t]) * ih) - l2;
-      const bool ok = (static_cast<unsigned>(ix) < d0) & (static_cast<unsigned>(iy) < d1) &
-                      (static_cast<unsigned>(iz) < d2);
-      out[t] = ok ? (iz * static_cast<int>(d1) + iy) * static_cast<int>(d0) + ix : dummy;
+      const uint32_t gx = static_cast<uint32_t>(static_cast<int>((px + ux[t]) * ih));
+      const uint32_t gy = static_cast<uint32_t>(static_cast<int>((py + uy[t]) * ih));
+      const uint32_t gz = static_cast<uint32_t>(static_cast<int>((pz + uz[t]) * ih));
+      const uint32_t v = (gz * d1 + gy) * d0 + gx - base;
+      out[t] = static_cast<int32_t>(v < udummy ? v : udummy);
     }
     total += m;
   }
