@@ -167,6 +167,12 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   occlusion_mark_region(st, h, reach, elo, ehi);
   Eigen::Vector3d wlo, whi;
   st.world_box(elo, ehi, wlo, whi);
+  // The voxel box: every step mark_rays makes lies within 5 um of
+  // [elo, ehi] per hand axis (RayJob), hence within 5 sqrt 3 < 10 um of
+  // [wlo, whi] (that box's world AABB) per world axis; a mark's voxel
+  // trunc(q * inv_h), computed as in mark_rays, is monotonic in q, so the
+  // voxels trunc((wlo - 10 um) inv_h) .. trunc((whi + 10 um) inv_h) hold
+  // every mark.
   int lat_lo[3], dims[3];
   for (int k = 0; k < 3; ++k) {
     lat_lo[k] = static_cast<int>((wlo[k] - 1e-5) * inv_h);

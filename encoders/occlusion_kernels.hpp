@@ -20,8 +20,10 @@ struct RayJob {
   const float* z;
   int n;
   // Hand frame of the candidate: h = R (p - s); the ray in the hand frame is
-  // ray_h; only steps whose position may lie in [elo, ehi] (hand frame) are
-  // marked (a conservative float clip widened by two steps).
+  // ray_h; the steps marked are those whose position lies in [elo, ehi]
+  // (hand frame) by a float clip: every step at least 10 um inside is
+  // marked, none more than 5 um outside (the float rounding is below 1 um
+  // for points and samples within tens of metres of the world origin).
   float R[3][3];
   float s[3];
   float ray_h[3];
@@ -34,7 +36,11 @@ struct RayJob {
   // step steps - 1): the same product as in the definition, made once.
   const double* ur[3];
   int steps;
-  int lat_lo[3], dims[3];  // voxel box; marks outside it are dropped
+  // The voxel box: it must hold the voxel of every position within 5 um of
+  // [elo, ehi] (occlusion.cpp makes it so); there is no per-mark test (a
+  // mark outside would land on another voxel, or on the slack byte when its
+  // index is out of range).
+  int lat_lo[3], dims[3];
   uint8_t slot;            // camera slot a: a voxel at a becomes a + 1
 };
 

@@ -28,10 +28,13 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
   int32_t* __restrict idx = scratch + 2 * n;
   // Clip each ray p + t * ray, t in [0, 1], to [elo, ehi] in float; an axis
   // the ray is parallel to gets a huge inverse (inside: no limit, outside:
-  // t0 > 1). Step k sits at t = (k + 0.5) / K: the steps needed are
-  // ceil(t0 K - 0.5) .. floor(t1 K - 0.5); truncation (<= the first) and one
-  // extra step at the end cover the float rounding, which the caller's
-  // 10 um extra margin on the box keeps far below a step.
+  // t0 > 1). Step k sits at t = (k + 0.5) / K: the steps marked are
+  // ceil(t0 K - 0.5) .. floor(t1 K - 0.5). A step marked lies in the box up
+  // to the float rounding of the clip (each t_a is off by about the
+  // rounding of p_a divided by |ray_h[a]|, which moves the position along
+  // axis a by that rounding only): far below the 10 um by which the
+  // caller's box exceeds what is needed and the 5 um by which its voxel
+  // box exceeds [elo, ehi] (RayJob).
   float inv[3];
   for (int a = 0; a < 3; ++a) inv[a] = abs_f(j.ray_h[a]) > 1e-30f ? 1.f / j.ray_h[a] : 1e30f;
   const float K = static_cast<float>(j.steps);

@@ -105,9 +105,31 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
       if (n > 100) EXPECT_NE(want, start) << "no voxel marked: the test data miss the box";
       EXPECT_EQ(want[nvox], 0) << "the slack byte is left 0";
       // The definition: every step of every ray whose voxel lies in the box
-      // and whose hand-frame position is inside [elo, ehi] is marked (the
-      // kernel may mark more steps, never fewer).
+      // and whose hand-frame position is inside [elo, ehi] is marked, and
+      // no voxel but those of steps within [elo, ehi] (up to the float
+      // rounding of the clip, here 1e-4 m of slack either way).
       // (Odd n claim a ray parallel to a face: there the clip differs.)
+      std::vector<char> allowed(nvox, 0);
+      for (int i = 0; i < (n % 2 ? 0 : n); ++i)
+        for (int k = 0; k < K; ++k) {
+          const double q[3] = {x[i] + u[k] * ray[0], y[i] + u[k] * ray[1], z[i] + u[k] * ray[2]};
+          bool near = true;
+          for (int a = 0; a < 3; ++a) {
+            const double hq =
+                R[a][0] * (q[0] - s[0]) + R[a][1] * (q[1] - s[1]) + R[a][2] * (q[2] - s[2]);
+            near = near && hq > j.elo[a] - 1e-4 && hq < j.ehi[a] + 1e-4;
+          }
+          int c[3];
+          for (int a = 0; a < 3; ++a) {
+            c[a] = static_cast<int>(q[a] * j.inv_h) - j.lat_lo[a];
+            ASSERT_TRUE(!near || (c[a] >= 0 && c[a] < j.dims[a])) << "the test's box is too small";
+          }
+          if (near) allowed[(static_cast<size_t>(c[2]) * j.dims[1] + c[1]) * j.dims[0] + c[0]] = 1;
+        }
+      if (slot == 0 && n % 2 == 0)
+        for (size_t v = 0; v < nvox; ++v)
+          ASSERT_TRUE(want[v] == 0 || allowed[v])
+              << "n " << n << " voxel " << v << " marked by no step near the box";
       for (int i = 0; i < (n % 2 ? 0 : n); ++i)
         for (int k = 0; k < K; ++k) {
           const double q[3] = {x[i] + u[k] * ray[0], y[i] + u[k] * ray[1], z[i] + u[k] * ray[2]};
