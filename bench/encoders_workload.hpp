@@ -20,7 +20,7 @@ namespace dome::bench {
 struct EncoderWorkload {
   std::string scene, note;
   std::unique_ptr<EncoderCloud> cloud;
-  Eigen::Matrix3Xf points;
+  Eigen::Matrix3Xf points, normals;
   std::vector<HandFrame> frames;         // `batch` candidates
   std::vector<Eigen::Vector3d> samples;  // proposal-crop sample points
   ProposalEncoderParams proposal;
@@ -49,14 +49,14 @@ inline std::unique_ptr<EncoderWorkload> krylon_workload(int batch) {
   in.read(reinterpret_cast<char*>(f.data()),
           static_cast<std::streamsize>(f.size() * sizeof(float)));
   auto w = std::make_unique<EncoderWorkload>();
-  Eigen::Matrix3Xf normals(3, n);
   w->points.resize(3, n);
+  w->normals.resize(3, n);
   for (size_t i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k) {
       w->points(k, i) = f[i * 6 + k];
-      normals(k, i) = f[i * 6 + 3 + k];
+      w->normals(k, i) = f[i * 6 + 3 + k];
     }
-  w->cloud = std::make_unique<EncoderCloud>(w->points, normals);
+  w->cloud = std::make_unique<EncoderCloud>(w->points, w->normals);
   const std::vector<HandFrame> fixture = read_frames_json(base + "frames.json");
   for (int i = 0; i < batch; ++i) w->frames.push_back(fixture[i % fixture.size()]);
   w->scene = "krylon-fixture";
@@ -73,6 +73,7 @@ inline std::unique_ptr<EncoderWorkload> synthetic_workload(int batch) {
   auto w = std::make_unique<EncoderWorkload>();
   const SyntheticScene s = synthetic_scene(100000, 6, 7);
   w->points = s.points;
+  w->normals = s.normals;
   w->cloud = std::make_unique<EncoderCloud>(s.points, s.normals);
   w->frames = synthetic_frames(s, batch, 8);
   w->scene = "synthetic-100k";

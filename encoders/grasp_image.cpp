@@ -243,15 +243,19 @@ ScanEvents thread_scan_events() {
   return ev;
 }
 
+// same_sample (15ch): f has the sample of the candidate encoded just before
+// with this workspace, so ws.neighbours (and the centroid) are already those
+// of f: only the cuboid and closing region are scanned.
 template <int NP, bool HEIGHT, bool SHADOW>
 void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, bool& empty,
-                size_t& points, size_t& occluded) {
+                size_t& points, size_t& occluded, bool same_sample = false) {
   const EncoderCloud& cloud = *job.cloud;
   const Setup st = make_setup(job, f);
   const int S = st.size;
   Accum& A = thread_accum(S * S);
+  const bool whole_neighbourhood = SHADOW && !same_sample;
   Eigen::Vector3d lo, hi;
-  if (SHADOW) {
+  if (whole_neighbourhood) {
     // The whole neighbourhood: its centroid sets the occlusion direction and
     // every point may cast occlusion into the cuboid.
     lo = f.sample.array() - job.radius;
@@ -271,7 +275,10 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   const uint32_t* W = cloud.weight();
   const uint32_t* input_index = cloud.input_index();
   size_t in_closing = 0, in_cuboid = 0;
-  ws.neighbours.clear();
+  if (whole_neighbourhood) {
+    ws.neighbours.clear();
+    ws.centroid_ok = false;
+  }
   // The kernel's float pre-filter passes every point within 10 um of the
   // union of the cuboid and the closing region; float rounding is below
   // 1e-7 m here, so no point the exact test keeps is lost. Float hand
@@ -312,7 +319,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   ss.size = S;
   ss.projections = NP;
   ss.heights = HEIGHT;
-  ss.neighbours = SHADOW;
+  ss.neighbours = whole_neighbourhood;
   static const PointScanKernels& kern = point_scan_kernels();
   const ScanEvents ev = thread_scan_events();
   // Ranges are collected and scanned kScanChunk points at a time.
@@ -324,7 +331,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
     nranges = 0;
     queued = 0;
     in_closing += r.closing;
-    if (SHADOW)
+    if (whole_neighbourhood)
       ws.neighbours.insert(ws.neighbours.end(), ev.neighbour, ev.neighbour + r.neighbours);
     // The exact path (double, GPD's arithmetic): the kept points are
     // appended to the Fast events.
@@ -371,7 +378,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
       c = ce;
     }
   };
-  if (SHADOW)
+  if (whole_neighbourhood)
     cloud.for_each_span(lo, hi, scan_span);
   else  // only grid cells that can meet the (grown) cuboid/closing box
     cloud.for_each_span_in_box(st.R, st.s, blo, bhi, lo, hi, scan_span);
@@ -379,18 +386,22 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   empty = in_closing == 0;
   points += in_cuboid;
   if (SHADOW && !empty) {
-    // The neighbourhood's centroid, summed in point order.
-    double csum[3] = {0, 0, 0}, cw = 0;
-    for (const uint32_t i : ws.neighbours) {
-      csum[0] += W[i] * double(X[i]);
-      csum[1] += W[i] * double(Y[i]);
-      csum[2] += W[i] * double(Z[i]);
-      cw += W[i];
+    if (!ws.centroid_ok) {
+      // The neighbourhood's centroid, summed in point order.
+      double csum[3] = {0, 0, 0}, cw = 0;
+      for (const uint32_t i : ws.neighbours) {
+        csum[0] += W[i] * double(X[i]);
+        csum[1] += W[i] * double(Y[i]);
+        csum[2] += W[i] * double(Z[i]);
+        cw += W[i];
+      }
+      // cw = 0 (no weight): no direction, nothing occluded.
+      ws.centroid_ok = true;
+      ws.centroid[0] = cw > 0 ? csum[0] / cw : std::nan("");
+      ws.centroid[1] = cw > 0 ? csum[1] / cw : 0;
+      ws.centroid[2] = cw > 0 ? csum[2] / cw : 0;
     }
-    if (cw > 0) {
-      const double centroid[3] = {csum[0] / cw, csum[1] / cw, csum[2] / cw};
-      occluded += add_occlusion(job, st, ws, centroid);
-    }
+    if (!std::isnan(ws.centroid[0])) occluded += add_occlusion(job, st, ws, ws.centroid);
   }
   for (int p = 0; p < NP; ++p) finish_projection(job, st, ws, A, p, out, empty);
   if (empty)
@@ -476,25 +487,36 @@ GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
   GraspEncodeStats stats;
   stats.candidates = frames.size();
   stats.empty.assign(frames.size(), 0);
-  pool.parallel_for(N, [&](int n, int t) {
-    Workspace& w = thread_workspace(layout, S, job.realizations);
-    bool empty = false;
-    float* out = batch.item(n);
-    switch (kind_) {
-      case GraspImageKind::Gpd15:
-        encode_one<3, true, true>(job, frames[n], w, out, empty, points[t], occluded[t]);
-        break;
-      case GraspImageKind::Gpd12:
-        encode_one<3, true, false>(job, frames[n], w, out, empty, points[t], occluded[t]);
-        break;
-      case GraspImageKind::Gpd3:
-        encode_one<1, false, false>(job, frames[n], w, out, empty, points[t], occluded[t]);
-        break;
-      case GraspImageKind::Qd4:
-        encode_one<1, true, false>(job, frames[n], w, out, empty, points[t], occluded[t]);
-        break;
+  // 15ch: one task per hand set (a run of candidates with the same sample),
+  // which share the neighbourhood and its centroid, as in GPD; the images do
+  // not depend on it. One task per candidate for the other kinds.
+  std::vector<int> first;  // task k = candidates first[k] .. first[k + 1] - 1
+  for (int n = 0; n < N; ++n)
+    if (n == 0 || kind_ != GraspImageKind::Gpd15 || frames[n].sample != frames[n - 1].sample)
+      first.push_back(n);
+  first.push_back(N);
+  pool.parallel_for(static_cast<int>(first.size()) - 1, [&](int task, int t) {
+    for (int n = first[task]; n < first[task + 1]; ++n) {
+      Workspace& w = thread_workspace(layout, S, job.realizations);
+      bool empty = false;
+      float* out = batch.item(n);
+      switch (kind_) {
+        case GraspImageKind::Gpd15:
+          encode_one<3, true, true>(job, frames[n], w, out, empty, points[t], occluded[t],
+                                    n > first[task]);
+          break;
+        case GraspImageKind::Gpd12:
+          encode_one<3, true, false>(job, frames[n], w, out, empty, points[t], occluded[t]);
+          break;
+        case GraspImageKind::Gpd3:
+          encode_one<1, false, false>(job, frames[n], w, out, empty, points[t], occluded[t]);
+          break;
+        case GraspImageKind::Qd4:
+          encode_one<1, true, false>(job, frames[n], w, out, empty, points[t], occluded[t]);
+          break;
+      }
+      stats.empty[n] = empty;
     }
-    stats.empty[n] = empty;
   });
   for (int t = 0; t < threads; ++t) {
     stats.points_in_cuboids += points[t];

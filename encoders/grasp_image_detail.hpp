@@ -112,7 +112,12 @@ struct Workspace {
   Projection proj[3];
   std::vector<float> planes;  // 5 padded (S+2)^2 planes
   std::vector<float> images;  // one S^2 occlusion image (float fallback)
+  // 15ch: the points within the neighbourhood radius of the last sample and
+  // their centroid (if computed): the candidates of one hand set (the same
+  // sample, one after another) share them.
   std::vector<uint32_t> neighbours;
+  double centroid[3] = {0, 0, 0};
+  bool centroid_ok = false;
   // Occlusion scratch: the rays' points, the voxel box and its list of
   // marked voxels, the occluded voxels and one realization's cells.
   std::vector<float> ray_x, ray_y, ray_z;

@@ -2,6 +2,7 @@
 // scene, thread-count determinism, bad input, the 4-channel layout.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <limits>
 
 #include "dome/encoders/grasp_image.hpp"
@@ -111,6 +112,35 @@ TEST(GraspImages, IdenticalForEveryThreadCount) {
     ASSERT_EQ(t1.size(), t2.size());
     EXPECT_EQ(0, std::memcmp(t1.data(), t2.data(), t1.size() * sizeof(float)));
     EXPECT_EQ(0, std::memcmp(t1.data(), t3.data(), t1.size() * sizeof(float)));
+  }
+}
+
+// 15ch hand sets: candidates with the same sample, one after another, share
+// the neighbourhood and its centroid (one task per hand set). Their images
+// are the images of each candidate encoded on its own.
+TEST(GraspImages, HandSetsGiveTheImagesOfSingleCandidates) {
+  const Scene& sc = scene();
+  EncoderCloud cloud(sc.s.points, sc.s.normals);
+  std::vector<HandFrame> sets;
+  for (const HandFrame& f : sc.frames)
+    for (int k = 0; k < 4; ++k) {  // GPD's rotations about the hand axis
+      HandFrame g = f;
+      g.rotation = f.rotation * Eigen::AngleAxisd(0.4 * k, Eigen::Vector3d::UnitZ());
+      g.bottom = f.bottom - 0.005 * k;
+      g.top = f.top - 0.005 * k;
+      sets.push_back(g);
+    }
+  Tensor together;
+  GraspEncodeStats st;
+  encode(GraspImageKind::Gpd15, cloud, sets, 2, &st, &together);
+  EXPECT_GT(st.occlusion_points, 0u);
+  for (size_t n = 0; n < sets.size(); ++n) {
+    Tensor alone;
+    encode(GraspImageKind::Gpd15, cloud, {sets[n]}, 1, nullptr, &alone);
+    ASSERT_EQ(alone.size() * sets.size(), together.size());
+    EXPECT_EQ(0, std::memcmp(alone.data(), together.item(static_cast<int>(n)),
+                             alone.size() * sizeof(float)))
+        << "candidate " << n;
   }
 }
 
