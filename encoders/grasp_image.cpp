@@ -277,7 +277,8 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   size_t in_closing = 0, in_cuboid = 0;
   if (whole_neighbourhood) {
     ws.neighbours.clear();
-    ws.centroid_ok = false;
+    ws.centroid_ok = ws.seen_ok = false;
+    ws.rays_camera = -1;
   }
   // The kernel's float pre-filter passes every point within 10 um of the
   // union of the cuboid and the closing region; float rounding is below

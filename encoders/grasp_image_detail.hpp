@@ -118,6 +118,12 @@ struct Workspace {
   std::vector<uint32_t> neighbours;
   double centroid[3] = {0, 0, 0};
   bool centroid_ok = false;
+  // Also shared (occlusion.cpp): the cameras that see the neighbourhood, and
+  // with one such camera its rays (ray_x/y/z, ray_u) for camera rays_camera.
+  uint32_t seen = 0;
+  bool seen_ok = false;
+  int rays_camera = -1;
+  size_t rays = 0;
   // Occlusion scratch: the rays' points, the voxel box and its list of
   // marked voxels, the occluded voxels and one realization's cells.
   std::vector<float> ray_x, ray_y, ray_z;

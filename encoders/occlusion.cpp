@@ -115,9 +115,8 @@ void occlusion_mark_region(const Setup& st, double h, const double reach[3], dou
   double sym_lo[3], sym_hi[3];
   const double lo[3] = {st.x0, st.y0, st.z0}, hi[3] = {st.x1, st.y1, st.z1};
   for (int a = 0; a < 3; ++a) {
-    const double sym =
-        reach[a] + 1e-5 +
-        h * (std::fabs(st.R[a][0]) + std::fabs(st.R[a][1]) + std::fabs(st.R[a][2]));
+    const double sym = reach[a] + 1e-5 +
+                       h * (std::fabs(st.R[a][0]) + std::fabs(st.R[a][1]) + std::fabs(st.R[a][2]));
     sym_lo[a] = lo[a] - sym;
     sym_hi[a] = hi[a] + sym;
   }
@@ -188,8 +187,12 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   // occluded set is what all of them miss (GPD intersects the cameras' sets):
   // camera slot a raises a voxel from a to a + 1, so the occluded voxels end
   // at `active`.
-  uint32_t seen = 0;
-  for (uint32_t i : ws.neighbours) seen |= cloud.mask()[i];
+  if (!ws.seen_ok) {  // else the same neighbourhood as the last candidate's
+    ws.seen = 0;
+    for (uint32_t i : ws.neighbours) ws.seen |= cloud.mask()[i];
+    ws.seen_ok = true;
+  }
+  const uint32_t seen = ws.seen;
   int active = 0;
   for (int c = 0; c < ncam; ++c) active += (seen >> c) & 1u;
   if (active == 0) return 0;
@@ -222,19 +225,22 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!(len > 0)) continue;  // camera at the centroid: no direction, nothing occluded
     for (int k = 0; k < 3; ++k) rj.ray[k] = job.radius * d[k] / len;
-    for (int a = 0; a < 3; ++a)
-      for (int k = 0; k < K + 16; ++k) ws.ray_u[a * (K + 16) + k] = ws.steps[k] * rj.ray[a];
     for (int k = 0; k < 3; ++k)
       rj.ray_h[k] = static_cast<float>(st.R[k][0] * rj.ray[0] + st.R[k][1] * rj.ray[1] +
                                        st.R[k][2] * rj.ray[2]);
-    const uint32_t bit = 1u << c;
-    const size_t nb = ws.neighbours.size();
-    if (ws.ray_x.size() < nb) {
-      for (auto* v : {&ws.ray_x, &ws.ray_y, &ws.ray_z}) v->resize(nb);
-    }
-    // The points this camera sees (branch-free compaction).
-    size_t rays = 0;
-    {
+    // One active camera whose rays the last candidate of this hand set
+    // gathered: they are still in ws (the same neighbourhood and centroid).
+    const bool cached = active == 1 && ws.rays_camera == c;
+    size_t rays = cached ? ws.rays : 0;
+    if (!cached) {
+      for (int a = 0; a < 3; ++a)
+        for (int k = 0; k < K + 16; ++k) ws.ray_u[a * (K + 16) + k] = ws.steps[k] * rj.ray[a];
+      const uint32_t bit = 1u << c;
+      const size_t nb = ws.neighbours.size();
+      if (ws.ray_x.size() < nb) {
+        for (auto* v : {&ws.ray_x, &ws.ray_y, &ws.ray_z}) v->resize(nb);
+      }
+      // The points this camera sees (branch-free compaction).
       const float *X = cloud.x(), *Y = cloud.y(), *Z = cloud.z();
       const uint32_t* mask = cloud.mask();
       float *rx = ws.ray_x.data(), *ry = ws.ray_y.data(), *rz = ws.ray_z.data();
@@ -244,6 +250,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
         rz[rays] = Z[i];
         rays += (mask[i] & bit) != 0;
       }
+      ws.rays_camera = active == 1 ? c : -1;
+      ws.rays = rays;
     }
     rj.x = ws.ray_x.data();
     rj.y = ws.ray_y.data();
