@@ -112,6 +112,18 @@ TEST(ImageOpsKernels, DilateScaleMatchesDefinitionOnEveryIsa) {
   EXPECT_GT(compared, 100);
 }
 
+// A random touched box of a size x size image; every tenth trial the whole
+// image (which the 8-bit path refuses), one cell, or all but two columns.
+image_ops::Box random_box(std::mt19937& rng, int size, int trial) {
+  int r0 = static_cast<int>(rng() % size), c0 = static_cast<int>(rng() % size);
+  int r1 = r0 + static_cast<int>(rng() % (size - r0)),
+      c1 = c0 + static_cast<int>(rng() % (size - c0));
+  if (trial % 10 == 0) r0 = c0 = 0, r1 = c1 = size - 1;
+  if (trial % 10 == 1) r1 = r0, c1 = c0;
+  if (trial % 10 == 2) r0 = 0, r1 = size - 1, c0 = 2, c1 = size - 1;
+  return {r0, r1, c0, c1};
+}
+
 // The 8-bit path (one plane) against the same definition wherever it
 // applies, on every ISA: the bytes equal the float path's values, and the
 // input planes are left all zero.
@@ -124,13 +136,8 @@ TEST(ImageOpsKernels, DilateScaleU8MatchesDefinitionOnEveryIsa) {
   for (int trial = 0; trial < 150; ++trial) {
     const int size = 5 + static_cast<int>(rng() % (image_ops::kMaxU8Size - 4));
     const int p = size + 2;
-    int r0 = static_cast<int>(rng() % size), c0 = static_cast<int>(rng() % size);
-    int r1 = r0 + static_cast<int>(rng() % (size - r0)),
-        c1 = c0 + static_cast<int>(rng() % (size - c0));
-    if (trial % 10 == 0) r0 = c0 = 0, r1 = c1 = size - 1;  // refused: the whole image
-    if (trial % 10 == 1) r1 = r0, c1 = c0;
-    if (trial % 10 == 2) r0 = 0, r1 = size - 1, c0 = 2, c1 = size - 1;  // one column left out
-    const image_ops::Box box{r0, r1, c0, c1};
+    const image_ops::Box box = random_box(rng, size, trial);
+    const int r0 = box.r0, r1 = box.r1, c0 = box.c0, c1 = box.c1;
     if (!image_ops::u8_applies(size, box)) {
       ++refused;
       continue;
@@ -176,12 +183,8 @@ TEST(ImageOpsKernels, MeansScaleU8MatchesDefinitionOnEveryIsa) {
   for (int trial = 0; trial < 150; ++trial) {
     const int size = 5 + static_cast<int>(rng() % (image_ops::kMaxU8Size - 4));
     const int p = size + 2;
-    int r0 = static_cast<int>(rng() % size), c0 = static_cast<int>(rng() % size);
-    int r1 = r0 + static_cast<int>(rng() % (size - r0)),
-        c1 = c0 + static_cast<int>(rng() % (size - c0));
-    if (trial % 10 == 1) r1 = r0, c1 = c0;
-    if (trial % 10 == 2) r0 = 0, r1 = size - 1, c0 = 2, c1 = size - 1;
-    const image_ops::Box box{r0, r1, c0, c1};
+    const image_ops::Box box = random_box(rng, size, trial);
+    const int r0 = box.r0, r1 = box.r1, c0 = box.c0, c1 = box.c1;
     if (!image_ops::u8_applies(size, box)) continue;
     const int w = c1 - c0 + 1;
     std::vector<float> mean(static_cast<size_t>(r1 - r0 + 1) * size, 1e9f);
