@@ -41,7 +41,7 @@ struct RayJob {
   // mark outside would land on another voxel, or on the slack byte when its
   // index is out of range).
   int lat_lo[3], dims[3];
-  uint8_t slot;            // camera slot a: a voxel at a becomes a + 1
+  uint8_t slot;  // camera slot a: a voxel at a becomes a + 1
 };
 
 // Listed voxels (indices in the voxel box, dims[0] fastest) -> their world
