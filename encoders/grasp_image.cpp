@@ -396,13 +396,11 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
         csum[2] += W[i] * double(Z[i]);
         cw += W[i];
       }
-      // cw = 0 (no weight): no direction, nothing occluded.
       ws.centroid_ok = true;
-      ws.centroid[0] = cw > 0 ? csum[0] / cw : std::nan("");
-      ws.centroid[1] = cw > 0 ? csum[1] / cw : 0;
-      ws.centroid[2] = cw > 0 ? csum[2] / cw : 0;
+      ws.has_centroid = cw > 0;  // no weight: no direction, nothing occluded
+      for (int k = 0; k < 3 && ws.has_centroid; ++k) ws.centroid[k] = csum[k] / cw;
     }
-    if (!std::isnan(ws.centroid[0])) occluded += add_occlusion(job, st, ws, ws.centroid);
+    if (ws.has_centroid) occluded += add_occlusion(job, st, ws, ws.centroid);
   }
   for (int p = 0; p < NP; ++p) finish_projection(job, st, ws, A, p, out, empty);
   if (empty)
@@ -497,8 +495,10 @@ GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
       first.push_back(n);
   first.push_back(N);
   pool.parallel_for(static_cast<int>(first.size()) - 1, [&](int task, int t) {
+    // One workspace for the whole hand set: the later candidates read what
+    // the first left in it.
+    Workspace& w = thread_workspace(layout, S, job.realizations);
     for (int n = first[task]; n < first[task + 1]; ++n) {
-      Workspace& w = thread_workspace(layout, S, job.realizations);
       bool empty = false;
       float* out = batch.item(n);
       switch (kind_) {

@@ -117,7 +117,8 @@ struct Workspace {
   // sample, one after another) share them.
   std::vector<uint32_t> neighbours;
   double centroid[3] = {0, 0, 0};
-  bool centroid_ok = false;
+  bool centroid_ok = false;   // centroid computed for these neighbours
+  bool has_centroid = false;  // ... and they have weight (else nothing is occluded)
   // Also shared (occlusion.cpp): the cameras that see the neighbourhood, and
   // with one such camera its rays (ray_x/y/z, ray_u) for camera rays_camera.
   uint32_t seen = 0;
