@@ -244,11 +244,13 @@ ScanEvents thread_scan_events() {
 }
 
 // same_sample (15ch): f has the sample of the candidate encoded just before
-// with this workspace, so ws.neighbours (and the centroid) are already those
-// of f: only the cuboid and closing region are scanned.
+// with this workspace, so ws.neighbours (and the centroid, the occluded
+// voxels) are already those of f: only the cuboid and closing region are
+// scanned. `set`: f's hand set (15ch).
 template <int NP, bool HEIGHT, bool SHADOW>
 void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, bool& empty,
-                size_t& points, size_t& occluded, bool same_sample = false) {
+                size_t& points, size_t& occluded, bool same_sample = false,
+                const HandSetFrames& set = {nullptr, 0}) {
   const EncoderCloud& cloud = *job.cloud;
   const Setup st = make_setup(job, f);
   const int S = st.size;
@@ -277,8 +279,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   size_t in_closing = 0, in_cuboid = 0;
   if (whole_neighbourhood) {
     ws.neighbours.clear();
-    ws.centroid_ok = ws.seen_ok = false;
-    ws.rays_camera = -1;
+    ws.centroid_ok = ws.occ_ok = ws.occ_per_candidate = false;
   }
   // The kernel's float pre-filter passes every point within 10 um of the
   // union of the cuboid and the closing region; float rounding is below
@@ -400,7 +401,7 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
       ws.has_centroid = cw > 0;  // no weight: no direction, nothing occluded
       for (int k = 0; k < 3 && ws.has_centroid; ++k) ws.centroid[k] = csum[k] / cw;
     }
-    if (ws.has_centroid) occluded += add_occlusion(job, st, ws, ws.centroid);
+    if (ws.has_centroid) occluded += add_occlusion(job, st, ws, ws.centroid, set);
   }
   for (int p = 0; p < NP; ++p) finish_projection(job, st, ws, A, p, out, empty);
   if (empty)
@@ -504,7 +505,8 @@ GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
       switch (kind_) {
         case GraspImageKind::Gpd15:
           encode_one<3, true, true>(job, frames[n], w, out, empty, points[t], occluded[t],
-                                    n > first[task]);
+                                    n > first[task],
+                                    {frames.data() + first[task], first[task + 1] - first[task]});
           break;
         case GraspImageKind::Gpd12:
           encode_one<3, true, false>(job, frames[n], w, out, empty, points[t], occluded[t]);

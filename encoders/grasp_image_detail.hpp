@@ -12,6 +12,7 @@
 #include "dome/encoders/geometry.hpp"
 #include "dome/encoders/grasp_image.hpp"
 #include "dome/encoders/image_ops.hpp"
+#include "dome/encoders/occlusion_kernels.hpp"
 
 namespace dome::grasp_detail {
 
@@ -119,14 +120,17 @@ struct Workspace {
   double centroid[3] = {0, 0, 0};
   bool centroid_ok = false;   // centroid computed for these neighbours
   bool has_centroid = false;  // ... and they have weight (else nothing is occluded)
-  // Also shared (occlusion.cpp): the cameras that see the neighbourhood, and
-  // with one such camera its rays (ray_x/y/z, ray_u) for camera rays_camera.
-  uint32_t seen = 0;
-  bool seen_ok = false;
-  int rays_camera = -1;
-  size_t rays = 0;
-  // Occlusion scratch: the rays' points, the voxel box and its list of
-  // marked voxels, the occluded voxels and one realization's cells.
+  // Also shared (occlusion.cpp): the hand set's occluded voxels, listed
+  // once (occ_ok) as indices (vlist, occ_listed of them) into the voxel box
+  // at lattice voxel occ_lat_lo of size occ_dims.
+  bool occ_ok = false;
+  bool occ_per_candidate = false;  // the set's candidates too far apart to share
+  int occ_listed = 0;
+  int occ_lat_lo[3] = {0, 0, 0}, occ_dims[3] = {0, 0, 0};
+  // Occlusion scratch: the candidates' clip boxes, the rays' points, the
+  // voxel box, the occluded voxels and one realization's cells.
+  std::vector<Setup> occ_setups;
+  std::vector<RayClip> clips;
   std::vector<float> ray_x, ray_y, ray_z;
   std::vector<int32_t> ray_scratch, vlist, keep;
   std::vector<uint8_t> vox;
@@ -187,9 +191,18 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
 void occlusion_mark_region(const Setup& st, double h, const double reach[3], double elo[3],
                            double ehi[3]);
 
-// Marks the occluded voxels that can reach the cuboid and accumulates their
-// jittered low corners (all realizations). Returns the voxels in the cuboid.
-size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]);
+// The candidates of one hand set (15ch: consecutive frames with one sample).
+struct HandSetFrames {
+  const HandFrame* frames;
+  int count;
+};
+
+// Accumulates the jittered low corners (all realizations) of the occluded
+// voxels that can reach the cuboid; the hand set's occluded voxels are
+// marked by the first of its candidates to get here (ws.occ_ok false) for
+// all of them. Returns the voxels in the cuboid.
+size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3],
+                     const HandSetFrames& set);
 
 // Projection p's occlusion channel into `out` (S*S floats, 0..255); resets
 // the occlusion accumulators. `plane` is a zeroed padded plane (left zeroed).

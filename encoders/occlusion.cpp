@@ -18,6 +18,7 @@
 // packed in one 64-bit word), so they do not depend on the order in which the
 // voxels are visited.
 #include <array>
+#include <climits>
 #include <cstring>
 
 #include "dome/encoders/grasp_image_detail.hpp"
@@ -142,60 +143,99 @@ void occlusion_mark_region(const Setup& st, double h, const double reach[3], dou
   }
 }
 
-size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3]) {
-  const EncoderCloud& cloud = *job.cloud;
-  const double h = job.voxel, inv_h = 1.0 / h;
-  const std::array<float, kQuantiles>& table = normal_table();
-  static const double gmax = [&table] {
-    double g = 0;
-    for (float v : table) g = std::max(g, std::fabs(static_cast<double>(v)));
-    return g;
+namespace {
+
+float jitter_gmax() {
+  static const float g = [] {
+    float m = 0;
+    for (float v : normal_table()) m = std::max(m, std::fabs(v));
+    return m;
   }();
-  // The jitter direction (1,1,1) * 0.3 * voxel in the hand frame and, per
-  // hand axis, the largest corner shift (reach); corners farther than that
-  // from the cuboid cannot matter, and occlusion_mark_region gives the box
-  // the marked positions of those that can lie in.
-  // (The jitter itself is float: reach covers its rounding, about 1e-9 m.)
+  return g;
+}
+
+// One candidate's occlusion geometry: the jitter direction (1,1,1) * 0.3 *
+// voxel in the hand frame (jh) and, per hand axis, the largest corner shift
+// (reach); corners farther than that from the cuboid cannot matter, and
+// occlusion_mark_region gives the box [elo, ehi] the marked positions of
+// those that can lie in. (The jitter itself is float: reach covers its
+// rounding, about 1e-9 m.) The voxel box: every step mark_rays makes lies
+// within 5 um of [elo, ehi] per hand axis (RayJob), hence within 5 sqrt 3 <
+// 10 um of [wlo, whi] (that box's world AABB) per world axis; a mark's voxel
+// trunc(q * inv_h), computed as in mark_rays, is monotonic in q, so the voxels
+// trunc((wlo - 10 um) inv_h) .. trunc((whi + 10 um) inv_h) hold every mark.
+struct CandidateRegion {
   float jh[3];
   double reach[3];
-  for (int a = 0; a < 3; ++a) {
-    jh[a] = static_cast<float>(kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]));
-    reach[a] = gmax * std::fabs(static_cast<double>(jh[a])) + 1e-7;
-  }
   double elo[3], ehi[3];
-  occlusion_mark_region(st, h, reach, elo, ehi);
-  Eigen::Vector3d wlo, whi;
-  st.world_box(elo, ehi, wlo, whi);
-  // The voxel box: every step mark_rays makes lies within 5 um of
-  // [elo, ehi] per hand axis (RayJob), hence within 5 sqrt 3 < 10 um of
-  // [wlo, whi] (that box's world AABB) per world axis; a mark's voxel
-  // trunc(q * inv_h), computed as in mark_rays, is monotonic in q, so the
-  // voxels trunc((wlo - 10 um) inv_h) .. trunc((whi + 10 um) inv_h) hold
-  // every mark.
-  int lat_lo[3], dims[3];
-  for (int k = 0; k < 3; ++k) {
-    lat_lo[k] = static_cast<int>((wlo[k] - 1e-5) * inv_h);
-    dims[k] = static_cast<int>((whi[k] + 1e-5) * inv_h) - lat_lo[k] + 1;
-  }
-  const size_t nvox = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
-  // One byte per voxel of the box, all zero between candidates (list_voxels
-  // resets it below).
-  if (ws.vox.size() < nvox + 8) ws.vox.resize(nvox + 8, 0);
-  const int ncam = static_cast<int>(cloud.cameras().size());
+  int lat_lo[3], lat_hi[3];
+};
 
-  // Cameras that see at least one neighbourhood point take part; the
-  // occluded set is what all of them miss (GPD intersects the cameras' sets):
-  // camera slot a raises a voxel from a to a + 1, so the occluded voxels end
-  // at `active`.
-  if (!ws.seen_ok) {  // else the same neighbourhood as the last candidate's
-    ws.seen = 0;
-    for (uint32_t i : ws.neighbours) ws.seen |= cloud.mask()[i];
-    ws.seen_ok = true;
+CandidateRegion candidate_region(const Setup& st, double h) {
+  CandidateRegion c{};
+  const double gmax = jitter_gmax();
+  for (int a = 0; a < 3; ++a) {
+    c.jh[a] = static_cast<float>(kJitter * h * (st.R[a][0] + st.R[a][1] + st.R[a][2]));
+    c.reach[a] = gmax * std::fabs(static_cast<double>(c.jh[a])) + 1e-7;
   }
-  const uint32_t seen = ws.seen;
+  occlusion_mark_region(st, h, c.reach, c.elo, c.ehi);
+  Eigen::Vector3d wlo, whi;
+  st.world_box(c.elo, c.ehi, wlo, whi);
+  const double inv_h = 1.0 / h;
+  for (int k = 0; k < 3; ++k) {
+    c.lat_lo[k] = static_cast<int>((wlo[k] - 1e-5) * inv_h);
+    c.lat_hi[k] = static_cast<int>((whi[k] + 1e-5) * inv_h);
+  }
+  return c;
+}
+
+// The occluded voxels of a hand set (ws.occ_*): marked once for all its
+// candidates, each ray over the hull of its steps in the candidates' boxes,
+// into one byte box around all of them. A candidate then keeps the voxels
+// whose corners can reach its cuboid (corners()): exactly those its own box
+// alone gives, since every step in such a voxel lies at least 10 um inside
+// that candidate's box, so its own clip marks it too (occlusion_mark_region,
+// RayJob). The voxels are listed in lattice order (z, y, x), which does not
+// depend on the box either.
+void mark_hand_set(const Job& job, const std::vector<Setup>& set, Workspace& ws,
+                   const double centroid[3]) {
+  const EncoderCloud& cloud = *job.cloud;
+  const double h = job.voxel, inv_h = 1.0 / h;
+  ws.occ_listed = 0;
+  // Cameras that see at least one neighbourhood point take part; the
+  // occluded set is what all of them miss (GPD intersects the cameras'
+  // sets): camera slot a raises a voxel from a to a + 1, so the occluded
+  // voxels end at `active`.
+  uint32_t seen = 0;
+  for (uint32_t i : ws.neighbours) seen |= cloud.mask()[i];
+  const int ncam = static_cast<int>(cloud.cameras().size());
   int active = 0;
   for (int c = 0; c < ncam; ++c) active += (seen >> c) & 1u;
-  if (active == 0) return 0;
+  if (active == 0) return;
+
+  // The candidates' clip boxes and the voxel box around all of them.
+  ws.clips.resize(set.size());
+  int lat_lo[3] = {INT_MAX, INT_MAX, INT_MAX}, lat_hi[3] = {INT_MIN, INT_MIN, INT_MIN};
+  float sf[3] = {0, 0, 0};
+  for (size_t n = 0; n < set.size(); ++n) {
+    const Setup& st = set[n];
+    const CandidateRegion c = candidate_region(st, h);
+    RayClip& cl = ws.clips[n];
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) cl.R[a][b] = static_cast<float>(st.R[a][b]);
+      cl.elo[a] = static_cast<float>(c.elo[a]);
+      cl.ehi[a] = static_cast<float>(c.ehi[a]);
+      lat_lo[a] = std::min(lat_lo[a], c.lat_lo[a]);
+      lat_hi[a] = std::max(lat_hi[a], c.lat_hi[a]);
+      sf[a] = st.sf[a];  // the same sample for the whole set
+    }
+  }
+  int dims[3];
+  for (int k = 0; k < 3; ++k) dims[k] = lat_hi[k] - lat_lo[k] + 1;
+  const size_t nvox = static_cast<size_t>(dims[0]) * dims[1] * dims[2];
+  // One byte per voxel of the box, all zero between hand sets (list_voxels
+  // resets it below).
+  if (ws.vox.size() < nvox + 8) ws.vox.resize(nvox + 8, 0);
 
   const int K = job.steps;
   if (static_cast<int>(ws.steps.size()) != K + 16) {
@@ -204,11 +244,10 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   }
   const OcclusionKernels& kern = occlusion_kernels();
   RayJob rj{};
+  rj.clips = ws.clips.data();
+  rj.nclips = static_cast<int>(set.size());
   for (int a = 0; a < 3; ++a) {
-    for (int b = 0; b < 3; ++b) rj.R[a][b] = static_cast<float>(st.R[a][b]);
-    rj.s[a] = st.sf[a];
-    rj.elo[a] = static_cast<float>(elo[a]);
-    rj.ehi[a] = static_cast<float>(ehi[a]);
+    rj.s[a] = sf[a];
     rj.lat_lo[a] = lat_lo[a];
     rj.dims[a] = dims[a];
   }
@@ -216,6 +255,10 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   rj.steps = K;
   ws.ray_u.resize(3 * static_cast<size_t>(K + 16));
   for (int a = 0; a < 3; ++a) rj.ur[a] = ws.ray_u.data() + a * (K + 16);
+  const size_t nb = ws.neighbours.size();
+  if (ws.ray_x.size() < nb) {
+    for (auto* v : {&ws.ray_x, &ws.ray_y, &ws.ray_z}) v->resize(nb);
+  }
   int slot = 0;
   for (int c = 0; c < ncam; ++c) {
     if (!((seen >> c) & 1u)) continue;
@@ -225,37 +268,27 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     if (!(len > 0)) continue;  // camera at the centroid: no direction, nothing occluded
     for (int k = 0; k < 3; ++k) rj.ray[k] = job.radius * d[k] / len;
-    for (int k = 0; k < 3; ++k)
-      rj.ray_h[k] = static_cast<float>(st.R[k][0] * rj.ray[0] + st.R[k][1] * rj.ray[1] +
-                                       st.R[k][2] * rj.ray[2]);
-    // One active camera whose rays the last candidate of this hand set
-    // gathered: they are still in ws (the same neighbourhood and centroid).
-    const bool cached = active == 1 && ws.rays_camera == c;
-    size_t rays = cached ? ws.rays : 0;
-    if (!cached) {
-      for (int a = 0; a < 3; ++a)
-        for (int k = 0; k < K + 16; ++k) ws.ray_u[a * (K + 16) + k] = ws.steps[k] * rj.ray[a];
-      const uint32_t bit = 1u << c;
-      const size_t nb = ws.neighbours.size();
-      if (ws.ray_x.size() < nb) {
-        for (auto* v : {&ws.ray_x, &ws.ray_y, &ws.ray_z}) v->resize(nb);
-      }
-      // The points this camera sees (branch-free compaction).
-      const float *X = cloud.x(), *Y = cloud.y(), *Z = cloud.z();
-      const uint32_t* mask = cloud.mask();
-      float *rx = ws.ray_x.data(), *ry = ws.ray_y.data(), *rz = ws.ray_z.data();
-      for (uint32_t i : ws.neighbours) {
-        rx[rays] = X[i];
-        ry[rays] = Y[i];
-        rz[rays] = Z[i];
-        rays += (mask[i] & bit) != 0;
-      }
-      ws.rays_camera = active == 1 ? c : -1;
-      ws.rays = rays;
+    for (RayClip& cl : ws.clips)
+      for (int k = 0; k < 3; ++k)
+        cl.ray_h[k] = static_cast<float>(cl.R[k][0] * rj.ray[0] + cl.R[k][1] * rj.ray[1] +
+                                         cl.R[k][2] * rj.ray[2]);
+    for (int a = 0; a < 3; ++a)
+      for (int k = 0; k < K + 16; ++k) ws.ray_u[a * (K + 16) + k] = ws.steps[k] * rj.ray[a];
+    // The points this camera sees (branch-free compaction).
+    const uint32_t bit = 1u << c;
+    const float *X = cloud.x(), *Y = cloud.y(), *Z = cloud.z();
+    const uint32_t* mask = cloud.mask();
+    float *rx = ws.ray_x.data(), *ry = ws.ray_y.data(), *rz = ws.ray_z.data();
+    size_t rays = 0;
+    for (uint32_t i : ws.neighbours) {
+      rx[rays] = X[i];
+      ry[rays] = Y[i];
+      rz[rays] = Z[i];
+      rays += (mask[i] & bit) != 0;
     }
-    rj.x = ws.ray_x.data();
-    rj.y = ws.ray_y.data();
-    rj.z = ws.ray_z.data();
+    rj.x = rx;
+    rj.y = ry;
+    rj.z = rz;
     rj.n = static_cast<int>(rays);
     rj.slot = static_cast<uint8_t>(this_slot);
     const size_t need = (2 + static_cast<size_t>(K)) * rays + 16;
@@ -264,11 +297,58 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   }
   // The occluded voxels (every active camera marked them); the box is reset.
   if (ws.vlist.size() < nvox + 64) ws.vlist.resize(nvox + 64);
-  const int listed = kern.list_voxels(ws.vox.data(), static_cast<int>(nvox),
-                                      static_cast<uint8_t>(active), ws.vlist.data());
+  ws.occ_listed = kern.list_voxels(ws.vox.data(), static_cast<int>(nvox),
+                                   static_cast<uint8_t>(active), ws.vlist.data());
+  for (int k = 0; k < 3; ++k) {
+    ws.occ_lat_lo[k] = lat_lo[k];
+    ws.occ_dims[k] = dims[k];
+  }
+}
+
+}  // namespace
+
+size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const double centroid[3],
+                     const HandSetFrames& set) {
+  if (!ws.occ_ok) {
+    // The first candidate of the hand set that needs them marks them for
+    // all, unless the set's candidates lie so far apart that the box around
+    // all of them is more than twice their own boxes together (frames a
+    // caller put anywhere); then each candidate marks its own.
+    std::vector<Setup>& setups = ws.occ_setups;
+    setups.clear();
+    if (!ws.occ_per_candidate && set.count > 1) {
+      double own = 0;
+      int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
+      for (int n = 0; n < set.count; ++n) {
+        setups.push_back(make_setup(job, set.frames[n]));
+        const CandidateRegion c = candidate_region(setups.back(), job.voxel);
+        double v = 1;
+        for (int k = 0; k < 3; ++k) {
+          v *= c.lat_hi[k] - c.lat_lo[k] + 1;
+          lo[k] = std::min(lo[k], c.lat_lo[k]);
+          hi[k] = std::max(hi[k], c.lat_hi[k]);
+        }
+        own += v;
+      }
+      const double all = double(hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1);
+      ws.occ_per_candidate = all > 2 * own;
+    }
+    if (ws.occ_per_candidate || set.count <= 1) {
+      setups.assign(1, st);
+      mark_hand_set(job, setups, ws, centroid);  // occ_ok stays false
+    } else {
+      mark_hand_set(job, setups, ws, centroid);
+      ws.occ_ok = true;
+    }
+  }
+  const std::array<float, kQuantiles>& table = normal_table();
+  const CandidateRegion region = candidate_region(st, job.voxel);
+  const float* jh = region.jh;
+  const double* reach = region.reach;
+  const OcclusionKernels& kern = occlusion_kernels();
 
   // The occluded voxels that can reach the cuboid.
-  int m = listed;
+  int m = ws.occ_listed;
   if (m == 0) return 0;
   if (static_cast<int>(ws.hx.size()) < m) {
     ws.keep.resize(4 * static_cast<size_t>(m));
@@ -280,6 +360,9 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
     for (auto* v : {&ws.e0, &ws.e1, &ws.e2}) v->resize(kJitterBlock);
     ws.vg.resize(kJitterBlock);
   }
+  const double h = job.voxel;
+  const int* dims = ws.occ_dims;
+  const int* lat_lo = ws.occ_lat_lo;
   VoxelJob vj{};
   vj.idx = ws.vlist.data();
   vj.n = m;

@@ -12,6 +12,14 @@
 
 namespace dome::grasp_detail {
 
+// One candidate's clip box: its hand frame h = R (p - s) (s, the sample, is
+// the job's), the ray in that frame (ray_h) and the hand-frame box [elo, ehi].
+struct RayClip {
+  float R[3][3];
+  float ray_h[3];
+  float elo[3], ehi[3];
+};
+
 // Casting rays from points (world coordinates, float) along `ray` (world) in
 // `steps` evenly spaced steps U = u[k], into a box of 3D voxels.
 struct RayJob {
@@ -19,15 +27,17 @@ struct RayJob {
   const float* y;
   const float* z;
   int n;
-  // Hand frame of the candidate: h = R (p - s); the ray in the hand frame is
-  // ray_h; the steps marked are those whose position lies in [elo, ehi]
-  // (hand frame) by a float clip: every step at least 10 um inside is
-  // marked, none more than 5 um outside (the float rounding is below 1 um
-  // for points and samples within tens of metres of the world origin).
-  float R[3][3];
+  // The clip boxes of the candidates of one hand set (one sample s). Per
+  // ray, each box's steps are found by a float clip (every step at least
+  // 10 um inside the box is among them, none more than 5 um outside: the
+  // float rounding is below 1 um for points and samples within tens of
+  // metres of the world origin); the steps marked run from the first step
+  // of any box to the last step of any box (the hull: every step between
+  // two of a ray's steps lies on the segment between them, so within 5 um
+  // of the boxes' common world AABB).
+  const RayClip* clips;
+  int nclips;
   float s[3];
-  float ray_h[3];
-  float elo[3], ehi[3];
   // Exact marks: voxel (trunc((p + u[k] * ray) * inv_h)) - lat_lo, world
   // double.
   double ray[3];
@@ -37,9 +47,9 @@ struct RayJob {
   const double* ur[3];
   int steps;
   // The voxel box: it must hold the voxel of every position within 5 um of
-  // [elo, ehi] (occlusion.cpp makes it so); there is no per-mark test (a
-  // mark outside would land on another voxel, or on the slack byte when its
-  // index is out of range).
+  // the world AABB of the boxes (occlusion.cpp makes it so); there is no
+  // per-mark test (a mark outside would land on another voxel, or on the
+  // slack byte when its index is out of range).
   int lat_lo[3], dims[3];
   uint8_t slot;  // camera slot a: a voxel at a becomes a + 1
 };

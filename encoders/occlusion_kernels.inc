@@ -26,50 +26,60 @@ void mark_rays(const RayJob& j, uint8_t* vox, int32_t* scratch) {
   int32_t* __restrict kb = scratch;
   int32_t* __restrict ke = scratch + n;
   int32_t* __restrict idx = scratch + 2 * n;
-  // Clip each ray p + t * ray, t in [0, 1], to [elo, ehi] in float; an axis
-  // the ray is parallel to gets a huge inverse (inside: no limit, outside:
-  // t0 > 1). Step k sits at t = (k + 0.5) / K: the steps marked are
-  // ceil(t0 K - 0.5) .. floor(t1 K - 0.5). A step marked lies in the box up
-  // to the float rounding of the clip (each t_a is off by about the
+  // Clip each ray p + t * ray, t in [0, 1], to each box [elo, ehi] in float;
+  // an axis the ray is parallel to gets a huge inverse (inside: no limit,
+  // outside: t0 > 1). Step k sits at t = (k + 0.5) / K: the steps in a box
+  // are ceil(t0 K - 0.5) .. floor(t1 K - 0.5). A step marked lies in a box
+  // up to the float rounding of the clip (each t_a is off by about the
   // rounding of p_a divided by |ray_h[a]|, which moves the position along
   // axis a by that rounding only): far below the 10 um by which the
-  // caller's box exceeds what is needed and the 5 um by which its voxel
-  // box exceeds [elo, ehi] (RayJob).
-  float inv[3];
-  for (int a = 0; a < 3; ++a) inv[a] = abs_f(j.ray_h[a]) > 1e-30f ? 1.f / j.ray_h[a] : 1e30f;
+  // caller's boxes exceed what is needed and the 5 um by which its voxel
+  // box exceeds their AABB (RayJob). A ray's range is the hull of its
+  // boxes' ranges: kb = the smallest first step, ke = the largest last one
+  // (kb > ke: nothing to mark).
   const float K = static_cast<float>(j.steps);
   const int last = j.steps - 1;
   const float* __restrict X = j.x;
   const float* __restrict Y = j.y;
   const float* __restrict Z = j.z;
-  // Scalars, not arrays: the vectorizer keeps them in registers.
-  const float r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
-  const float r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
-  const float r20 = j.R[2][0], r21 = j.R[2][1], r22 = j.R[2][2];
-  const float lo0 = j.elo[0], lo1 = j.elo[1], lo2 = j.elo[2];
-  const float hi0 = j.ehi[0], hi1 = j.ehi[1], hi2 = j.ehi[2];
-  const float iv0 = inv[0], iv1 = inv[1], iv2 = inv[2];
   const float sx = j.s[0], sy = j.s[1], sz = j.s[2];
   for (int i = 0; i < n; ++i) {
-    const float dx = X[i] - sx, dy = Y[i] - sy, dz = Z[i] - sz;
-    const float p0 = r00 * dx + r01 * dy + r02 * dz;
-    const float p1 = r10 * dx + r11 * dy + r12 * dz;
-    const float p2 = r20 * dx + r21 * dy + r22 * dz;
-    const float a0 = (lo0 - p0) * iv0, b0 = (hi0 - p0) * iv0;
-    const float a1 = (lo1 - p1) * iv1, b1 = (hi1 - p1) * iv1;
-    const float a2 = (lo2 - p2) * iv2, b2 = (hi2 - p2) * iv2;
-    const float t0 = max_f(max_f(0.f, min_f(a0, b0)), max_f(min_f(a1, b1), min_f(a2, b2)));
-    const float t1 = min_f(min_f(1.f, max_f(a0, b0)), min_f(max_f(a1, b1), max_f(a2, b2)));
-    // t0 > t1: the ray misses (an empty range 1..0).
-    const int miss = t0 > t1;
-    // b = ceil(t0 K - 0.5), e = floor(t1 K - 0.5) (t0, t1 clamped to
-    // [0, 1] first, so the conversions stay in range).
-    const float y0 = min_f(t0, 1.f) * K - 0.5f;
-    const int i0 = static_cast<int>(y0);
-    const int b = i0 + (static_cast<float>(i0) < y0);
-    const int e = min_i(last, static_cast<int>(max_f(t1, 0.f) * K + 0.5f) - 1);
-    kb[i] = b | miss;
-    ke[i] = e * (1 - miss);
+    kb[i] = 1 << 30;
+    ke[i] = -1;
+  }
+  for (int c = 0; c < j.nclips; ++c) {
+    const RayClip& cl = j.clips[c];
+    float inv[3];
+    for (int a = 0; a < 3; ++a) inv[a] = abs_f(cl.ray_h[a]) > 1e-30f ? 1.f / cl.ray_h[a] : 1e30f;
+    // Scalars, not arrays: the vectorizer keeps them in registers.
+    const float r00 = cl.R[0][0], r01 = cl.R[0][1], r02 = cl.R[0][2];
+    const float r10 = cl.R[1][0], r11 = cl.R[1][1], r12 = cl.R[1][2];
+    const float r20 = cl.R[2][0], r21 = cl.R[2][1], r22 = cl.R[2][2];
+    const float lo0 = cl.elo[0], lo1 = cl.elo[1], lo2 = cl.elo[2];
+    const float hi0 = cl.ehi[0], hi1 = cl.ehi[1], hi2 = cl.ehi[2];
+    const float iv0 = inv[0], iv1 = inv[1], iv2 = inv[2];
+    for (int i = 0; i < n; ++i) {
+      const float dx = X[i] - sx, dy = Y[i] - sy, dz = Z[i] - sz;
+      const float p0 = r00 * dx + r01 * dy + r02 * dz;
+      const float p1 = r10 * dx + r11 * dy + r12 * dz;
+      const float p2 = r20 * dx + r21 * dy + r22 * dz;
+      const float a0 = (lo0 - p0) * iv0, b0 = (hi0 - p0) * iv0;
+      const float a1 = (lo1 - p1) * iv1, b1 = (hi1 - p1) * iv1;
+      const float a2 = (lo2 - p2) * iv2, b2 = (hi2 - p2) * iv2;
+      const float t0 = max_f(max_f(0.f, min_f(a0, b0)), max_f(min_f(a1, b1), min_f(a2, b2)));
+      const float t1 = min_f(min_f(1.f, max_f(a0, b0)), min_f(max_f(a1, b1), max_f(a2, b2)));
+      // b = ceil(t0 K - 0.5), e = floor(t1 K - 0.5) (t0, t1 clamped to
+      // [0, 1] first, so the conversions stay in range).
+      const float y0 = min_f(t0, 1.f) * K - 0.5f;
+      const int i0 = static_cast<int>(y0);
+      const int b = i0 + (static_cast<float>(i0) < y0);
+      const int e = min_i(last, static_cast<int>(max_f(t1, 0.f) * K + 0.5f) - 1);
+      // t0 > t1: the ray misses this box; b > e: no step inside it.
+      const bool hit = (t0 <= t1) & (b <= e);
+      const int kbi = kb[i], kei = ke[i];
+      kb[i] = hit && b < kbi ? b : kbi;
+      ke[i] = hit && e > kei ? e : kei;
+    }
   }
   const double ih = j.inv_h;
   // Box index of lattice voxel (gx, gy, gz): (gz d1 + gy) d0 + gx - base, in

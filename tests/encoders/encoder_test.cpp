@@ -119,28 +119,56 @@ TEST(GraspImages, IdenticalForEveryThreadCount) {
 // the neighbourhood and its centroid (one task per hand set). Their images
 // are the images of each candidate encoded on its own.
 TEST(GraspImages, HandSetsGiveTheImagesOfSingleCandidates) {
+  // A hand set's candidates share their neighbourhood and occluded voxels
+  // (marked once for all of them); each image must be the one the candidate
+  // gets alone. The first candidate of each set is moved 8 cm back along its
+  // approach axis (an empty closing region: the set's voxels are then marked
+  // by a later candidate), and the first set has a candidate a metre away
+  // (too far to share: each candidate of that set marks its own).
   const Scene& sc = scene();
-  EncoderCloud cloud(sc.s.points, sc.s.normals);
-  std::vector<HandFrame> sets;
-  for (const HandFrame& f : sc.frames)
-    for (int k = 0; k < 4; ++k) {  // GPD's rotations about the hand axis
-      HandFrame g = f;
-      g.rotation = f.rotation * Eigen::AngleAxisd(0.4 * k, Eigen::Vector3d::UnitZ());
-      g.bottom = f.bottom - 0.005 * k;
-      g.top = f.top - 0.005 * k;
-      sets.push_back(g);
+  for (int cameras : {1, 2}) {
+    SCOPED_TRACE(std::to_string(cameras) + " camera(s)");
+    std::vector<Eigen::Vector3d> cams = {Eigen::Vector3d::Zero()};
+    if (cameras == 2) cams.push_back(Eigen::Vector3d(0.5, -0.3, 0.4));
+    EncoderCloud cloud(sc.s.points, sc.s.normals, cams);
+    std::vector<HandFrame> sets;
+    std::vector<size_t> firsts;
+    for (size_t i = 0; i < sc.frames.size(); ++i) {
+      const HandFrame& f = sc.frames[i];
+      firsts.push_back(sets.size());
+      HandFrame back = f;
+      back.bottom = f.bottom - 0.08;
+      back.top = f.top - 0.08;
+      sets.push_back(back);
+      for (int k = 0; k < 4; ++k) {  // GPD's rotations about the hand axis
+        HandFrame g = f;
+        g.rotation = f.rotation * Eigen::AngleAxisd(0.4 * k, Eigen::Vector3d::UnitZ());
+        g.bottom = f.bottom - 0.005 * k;
+        g.top = f.top - 0.005 * k;
+        sets.push_back(g);
+      }
+      if (i == 0) {
+        HandFrame far = f;
+        far.bottom = f.bottom - 1.0;
+        far.top = f.top - 1.0;
+        sets.push_back(far);
+      }
     }
-  Tensor together;
-  GraspEncodeStats st;
-  encode(GraspImageKind::Gpd15, cloud, sets, 2, &st, &together);
-  EXPECT_GT(st.occlusion_points, 0u);
-  for (size_t n = 0; n < sets.size(); ++n) {
-    Tensor alone;
-    encode(GraspImageKind::Gpd15, cloud, {sets[n]}, 1, nullptr, &alone);
-    ASSERT_EQ(alone.size() * sets.size(), together.size());
-    EXPECT_EQ(0, std::memcmp(alone.data(), together.item(static_cast<int>(n)),
-                             alone.size() * sizeof(float)))
-        << "candidate " << n;
+    Tensor together;
+    GraspEncodeStats st;
+    encode(GraspImageKind::Gpd15, cloud, sets, 2, &st, &together);
+    EXPECT_GT(st.occlusion_points, 0u);
+    size_t empty_first = 0;
+    for (size_t f : firsts) empty_first += st.empty[f];
+    EXPECT_GT(empty_first, 0u) << "no set starts with an empty candidate: the test misses a case";
+    for (size_t n = 0; n < sets.size(); ++n) {
+      Tensor alone;
+      encode(GraspImageKind::Gpd15, cloud, {sets[n]}, 1, nullptr, &alone);
+      ASSERT_EQ(alone.size() * sets.size(), together.size());
+      EXPECT_EQ(0, std::memcmp(alone.data(), together.item(static_cast<int>(n)),
+                               alone.size() * sizeof(float)))
+          << "candidate " << n;
+    }
   }
 }
 

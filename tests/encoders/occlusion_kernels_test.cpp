@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -19,6 +20,7 @@ namespace {
 using grasp_detail::JitterJob;
 using grasp_detail::JitterOut;
 using grasp_detail::OcclusionKernels;
+using grasp_detail::RayClip;
 using grasp_detail::RayJob;
 
 std::vector<Isa> simd_isas() {
@@ -61,8 +63,27 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
       y[i] = static_cast<float>(s[1] + pos(rng));
       z[i] = static_cast<float>(s[2] + pos(rng));
     }
-    double R[3][3];
-    random_rotation(rng, R);
+    // One to three clip boxes (a hand set), each with its own rotation.
+    const int nclips = 1 + n % 3;
+    std::vector<std::array<std::array<double, 3>, 3>> R(nclips);
+    std::vector<RayClip> clips(nclips);
+    const double ray[3] = {0.03, -0.06, 0.075};
+    for (int c = 0; c < nclips; ++c) {
+      double r[3][3];
+      random_rotation(rng, r);
+      for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) {
+          R[c][a][b] = r[a][b];
+          clips[c].R[a][b] = static_cast<float>(r[a][b]);
+        }
+        clips[c].ray_h[a] =
+            static_cast<float>(r[a][0] * ray[0] + r[a][1] * ray[1] + r[a][2] * ray[2]);
+        clips[c].elo[a] = -0.04f + 0.01f * c;
+        clips[c].ehi[a] = 0.05f - 0.01f * c;
+      }
+      // A ray parallel to a face.
+      clips[c].ray_h[1] = n % 2 ? 0.f : clips[c].ray_h[1];
+    }
     const int K = 33;
     std::vector<double> u(K + 16);  // + 16 padding entries (RayJob::u)
     for (int k = 0; k < K + 16; ++k) u[k] = (std::min(k, K - 1) + 0.5) / K;
@@ -71,16 +92,12 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
     j.y = y.data();
     j.z = z.data();
     j.n = n;
-    const double ray[3] = {0.03, -0.06, 0.075};
+    j.clips = clips.data();
+    j.nclips = nclips;
     for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) j.R[a][b] = static_cast<float>(R[a][b]);
       j.s[a] = static_cast<float>(s[a]);
       j.ray[a] = ray[a];
-      j.ray_h[a] = static_cast<float>(R[a][0] * ray[0] + R[a][1] * ray[1] + R[a][2] * ray[2]);
-      j.elo[a] = -0.04f;
-      j.ehi[a] = 0.05f;
     }
-    j.ray_h[1] = n % 2 ? 0.f : j.ray_h[1];  // a ray parallel to a face
     j.inv_h = 1 / 0.003;
     std::vector<double> ur(3 * (K + 16));
     for (int a = 0; a < 3; ++a) {
@@ -92,6 +109,20 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
       j.lat_lo[a] = static_cast<int>(std::floor((s[a] - 0.12) / 0.003));
       j.dims[a] = 83 + a;  // odd sizes
     }
+    // Step k of ray i in the hand frame of clip c; inside box c with a margin
+    // (negative: near it).
+    auto in_box = [&](int i, int k, int c, double margin, double q[3]) {
+      q[0] = x[i] + u[k] * ray[0];
+      q[1] = y[i] + u[k] * ray[1];
+      q[2] = z[i] + u[k] * ray[2];
+      bool in = true;
+      for (int a = 0; a < 3; ++a) {
+        const double hq =
+            R[c][a][0] * (q[0] - s[0]) + R[c][a][1] * (q[1] - s[1]) + R[c][a][2] * (q[2] - s[2]);
+        in = in && hq > clips[c].elo[a] + margin && hq < clips[c].ehi[a] - margin;
+      }
+      return in;
+    };
     const size_t nvox = static_cast<size_t>(j.dims[0]) * j.dims[1] * j.dims[2];
     std::vector<int32_t> scratch((2 + K) * n + 16);
     for (uint8_t slot : {0, 1}) {
@@ -104,51 +135,59 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
       ref.mark_rays(j, want.data(), scratch.data());
       if (n > 100) EXPECT_NE(want, start) << "no voxel marked: the test data miss the box";
       EXPECT_EQ(want[nvox], 0) << "the slack byte is left 0";
-      // The definition: every step of every ray whose voxel lies in the box
-      // and whose hand-frame position is inside [elo, ehi] is marked, and
-      // no voxel but those of steps within [elo, ehi] (up to the float
-      // rounding of the clip, here 1e-4 m of slack either way).
+      // The definition: per ray, every step from the first to the last one
+      // inside any clip box is marked, and no voxel but those (up to the
+      // float rounding of the clip, here 1e-4 m of slack either way).
       // (Odd n claim a ray parallel to a face: there the clip differs.)
       std::vector<char> allowed(nvox, 0);
-      for (int i = 0; i < (n % 2 ? 0 : n); ++i)
-        for (int k = 0; k < K; ++k) {
-          const double q[3] = {x[i] + u[k] * ray[0], y[i] + u[k] * ray[1], z[i] + u[k] * ray[2]};
-          bool near = true;
-          for (int a = 0; a < 3; ++a) {
-            const double hq =
-                R[a][0] * (q[0] - s[0]) + R[a][1] * (q[1] - s[1]) + R[a][2] * (q[2] - s[2]);
-            near = near && hq > j.elo[a] - 1e-4 && hq < j.ehi[a] + 1e-4;
-          }
-          int c[3];
-          for (int a = 0; a < 3; ++a) {
-            c[a] = static_cast<int>(q[a] * j.inv_h) - j.lat_lo[a];
-            ASSERT_TRUE(!near || (c[a] >= 0 && c[a] < j.dims[a])) << "the test's box is too small";
-          }
-          if (near) allowed[(static_cast<size_t>(c[2]) * j.dims[1] + c[1]) * j.dims[0] + c[0]] = 1;
+      auto voxel_of = [&](const double q[3], size_t& v) {
+        int c[3];
+        for (int a = 0; a < 3; ++a) {
+          c[a] = static_cast<int>(q[a] * j.inv_h) - j.lat_lo[a];
+          if (c[a] < 0 || c[a] >= j.dims[a]) return false;
         }
+        v = (static_cast<size_t>(c[2]) * j.dims[1] + c[1]) * j.dims[0] + c[0];
+        return true;
+      };
+      for (int i = 0; i < (n % 2 ? 0 : n); ++i) {
+        int first = K, last = -1;  // the hull of the steps near a box
+        for (int k = 0; k < K; ++k)
+          for (int c = 0; c < nclips; ++c) {
+            double q[3];
+            if (!in_box(i, k, c, -1e-4, q)) continue;
+            first = std::min(first, k);
+            last = std::max(last, k);
+          }
+        for (int k = first; k <= last; ++k) {
+          double q[3];
+          in_box(i, k, 0, 0, q);
+          size_t v;
+          ASSERT_TRUE(voxel_of(q, v)) << "the test's box is too small";
+          allowed[v] = 1;
+        }
+      }
       if (slot == 0 && n % 2 == 0)
         for (size_t v = 0; v < nvox; ++v)
           ASSERT_TRUE(want[v] == 0 || allowed[v])
-              << "n " << n << " voxel " << v << " marked by no step near the box";
-      for (int i = 0; i < (n % 2 ? 0 : n); ++i)
-        for (int k = 0; k < K; ++k) {
-          const double q[3] = {x[i] + u[k] * ray[0], y[i] + u[k] * ray[1], z[i] + u[k] * ray[2]};
-          double hq[3];
-          bool in = true;
-          for (int a = 0; a < 3; ++a) {
-            hq[a] = R[a][0] * (q[0] - s[0]) + R[a][1] * (q[1] - s[1]) + R[a][2] * (q[2] - s[2]);
-            in = in && hq[a] > j.elo[a] + 1e-4 && hq[a] < j.ehi[a] - 1e-4;
+              << "n " << n << " voxel " << v << " marked by no step near the boxes";
+      for (int i = 0; i < (n % 2 ? 0 : n); ++i) {
+        int first = K, last = -1;  // the hull of the steps well inside a box
+        for (int k = 0; k < K; ++k)
+          for (int c = 0; c < nclips; ++c) {
+            double q[3];
+            if (!in_box(i, k, c, 1e-4, q)) continue;
+            first = std::min(first, k);
+            last = std::max(last, k);
           }
-          int c[3];
-          for (int a = 0; a < 3; ++a) {
-            c[a] = static_cast<int>(q[a] * j.inv_h) - j.lat_lo[a];
-            in = in && c[a] >= 0 && c[a] < j.dims[a];
-          }
-          if (!in) continue;
-          const size_t v = (static_cast<size_t>(c[2]) * j.dims[1] + c[1]) * j.dims[0] + c[0];
+        for (int k = first; k <= last; ++k) {
+          double q[3];
+          in_box(i, k, 0, 0, q);
+          size_t v;
+          if (!voxel_of(q, v)) continue;
           const uint8_t expect = slot == 0 ? 1 : (start[v] == 1 ? 2 : start[v]);
           ASSERT_EQ(want[v], expect) << "n " << n << " ray " << i << " step " << k;
         }
+      }
       for (Isa isa : simd_isas()) {
         std::vector<uint8_t> got = start;
         grasp_detail::occlusion_kernels(isa).mark_rays(j, got.data(), scratch.data());
