@@ -121,12 +121,19 @@ struct Workspace {
   bool centroid_ok = false;   // centroid computed for these neighbours
   bool has_centroid = false;  // ... and they have weight (else nothing is occluded)
   // Also shared (occlusion.cpp): the hand set's occluded voxels, listed
-  // once (occ_ok) as indices (vlist, occ_listed of them) into the voxel box
-  // at lattice voxel occ_lat_lo of size occ_dims.
+  // once (occ_ok): occ_listed of them, their low corners relative to the
+  // sample (occ_d: x, y, z arrays) and their quantiles in each realization
+  // (occ_g: one array per realization).
   bool occ_ok = false;
   bool occ_per_candidate = false;  // the set's candidates too far apart to share
+  bool occ_shared = false;         // marked for several candidates: occ_d, occ_g made
   int occ_listed = 0;
-  int occ_lat_lo[3] = {0, 0, 0}, occ_dims[3] = {0, 0, 0};
+  int occ_lat_lo[3] = {0, 0, 0}, occ_dims[3] = {0, 0, 0};  // the voxel box (vlist)
+  double occ_s[3] = {0, 0, 0};                             // the sample
+  std::vector<double> occ_d;
+  std::vector<float> occ_g;
+  std::vector<double> run_d;  // one run of corners (one candidate alone)
+  std::vector<uint64_t> run_key;
   // Occlusion scratch: the candidates' clip boxes, the rays' points, the
   // voxel box, the occluded voxels and one realization's cells.
   std::vector<Setup> occ_setups;
@@ -136,8 +143,9 @@ struct Workspace {
   std::vector<uint8_t> vox;
   std::vector<uint64_t> vkey, vhash;
   std::vector<uint64_t> e0, e1, e2;  // one realization's cells and values
-  std::vector<float> hx, hy, hz, vg;
-  std::vector<double> corner;
+  // One candidate's kept corners (hand frame) and their quantiles (cg: one
+  // array of hx.size() per realization).
+  std::vector<float> hx, hy, hz, cg;
   std::vector<float> plane_scratch;
   int count_shift = 48;  // of this candidate's packed occlusion accumulators
   double inv_scale = 1.0;

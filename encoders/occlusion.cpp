@@ -189,6 +189,19 @@ CandidateRegion candidate_region(const Setup& st, double h) {
   return c;
 }
 
+LatticeJob lattice_job(const Workspace& ws, const int32_t* idx, int n, double h) {
+  LatticeJob lj{};
+  lj.idx = idx;
+  lj.n = n;
+  for (int k = 0; k < 3; ++k) {
+    lj.dims[k] = ws.occ_dims[k];
+    lj.lat_lo[k] = ws.occ_lat_lo[k];
+    lj.s[k] = ws.occ_s[k];
+  }
+  lj.h = h;
+  return lj;
+}
+
 // The occluded voxels of a hand set (ws.occ_*): marked once for all its
 // candidates, each ray over the hull of its steps in the candidates' boxes,
 // into one byte box around all of them. A candidate then keeps the voxels
@@ -297,11 +310,32 @@ void mark_hand_set(const Job& job, const std::vector<Setup>& set, Workspace& ws,
   }
   // The occluded voxels (every active camera marked them); the box is reset.
   if (ws.vlist.size() < nvox + 64) ws.vlist.resize(nvox + 64);
-  ws.occ_listed = kern.list_voxels(ws.vox.data(), static_cast<int>(nvox),
-                                   static_cast<uint8_t>(active), ws.vlist.data());
+  const int listed = kern.list_voxels(ws.vox.data(), static_cast<int>(nvox),
+                                      static_cast<uint8_t>(active), ws.vlist.data());
+  ws.occ_listed = listed;
   for (int k = 0; k < 3; ++k) {
     ws.occ_lat_lo[k] = lat_lo[k];
     ws.occ_dims[k] = dims[k];
+    ws.occ_s[k] = set[0].s[k];
+  }
+  ws.occ_shared = set.size() > 1;
+  if (listed == 0 || !ws.occ_shared) return;
+  // For several candidates, their low corners relative to the sample and
+  // their quantiles in every realization (a table lookup of the voxel
+  // hash's bits), once. (One candidate alone first drops the voxels that
+  // cannot reach its cuboid: add_occlusion.)
+  const size_t n = static_cast<size_t>(listed);
+  ws.occ_d.resize(3 * n);
+  for (auto* v : {&ws.vkey, &ws.vhash}) v->resize(n);
+  const int R = job.realizations;
+  ws.occ_g.resize(static_cast<size_t>(R) * n);
+  const LatticeJob lj = lattice_job(ws, ws.vlist.data(), listed, h);
+  kern.lattice(lj, {ws.occ_d.data(), ws.occ_d.data() + n, ws.occ_d.data() + 2 * n, ws.vkey.data()});
+  for (int r = 0; r < R; ++r) {
+    if (r % kPerHash == 0)
+      kern.hashes(ws.vkey.data(), listed, kGolden * (r / kPerHash + 1), ws.vhash.data());
+    kern.quantiles(ws.vhash.data(), listed, table_shift(r), normal_table().data(),
+                   ws.occ_g.data() + r * n);
   }
 }
 
@@ -341,46 +375,75 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
       ws.occ_ok = true;
     }
   }
-  const std::array<float, kQuantiles>& table = normal_table();
   const CandidateRegion region = candidate_region(st, job.voxel);
   const float* jh = region.jh;
   const double* reach = region.reach;
   const OcclusionKernels& kern = occlusion_kernels();
 
-  // The occluded voxels that can reach the cuboid.
-  int m = ws.occ_listed;
-  if (m == 0) return 0;
-  if (static_cast<int>(ws.hx.size()) < m) {
-    ws.keep.resize(4 * static_cast<size_t>(m));
-    ws.corner.resize(3 * static_cast<size_t>(m));
-    for (auto* v : {&ws.hx, &ws.hy, &ws.hz}) v->resize(m);
-    for (auto* v : {&ws.vkey, &ws.vhash}) v->resize(m);
-  }
+  // The occluded voxels that can reach the cuboid, with their quantiles.
+  const int listed = ws.occ_listed;
+  if (listed == 0) return 0;
+  const int R = job.realizations;
+  if (ws.hx.size() < static_cast<size_t>(listed))
+    for (auto* v : {&ws.hx, &ws.hy, &ws.hz}) v->resize(listed);
+  if (ws.cg.size() < R * ws.hx.size()) ws.cg.resize(R * ws.hx.size());
   if (ws.e0.empty()) {
     for (auto* v : {&ws.e0, &ws.e1, &ws.e2}) v->resize(kJitterBlock);
-    ws.vg.resize(kJitterBlock);
+    ws.keep.resize(kCornerRun);
   }
-  const double h = job.voxel;
-  const int* dims = ws.occ_dims;
-  const int* lat_lo = ws.occ_lat_lo;
+  float* cg[kMaxQuantileSets];
+  const float* sg[kMaxQuantileSets];
+  for (int r = 0; r < R; ++r) {
+    cg[r] = ws.cg.data() + static_cast<size_t>(r) * ws.hx.size();
+    sg[r] = ws.occ_shared ? ws.occ_g.data() + static_cast<size_t>(r) * listed : nullptr;
+  }
   VoxelJob vj{};
-  vj.idx = ws.vlist.data();
-  vj.n = m;
-  for (int a = 0; a < 3; ++a) {
-    vj.dims[a] = dims[a];
-    vj.lat_lo[a] = lat_lo[a];
+  for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) vj.R[a][b] = st.R[a][b];
-    vj.s[a] = st.s[a];
-  }
-  vj.h = h;
   vj.rlo[0] = st.x0 - reach[0];
   vj.rlo[1] = st.y0 - reach[1];
   vj.rlo[2] = st.z0 - reach[2];
   vj.rhi[0] = st.x1 + reach[0];
   vj.rhi[1] = st.y1 + reach[1];
   vj.rhi[2] = st.z1 + reach[2];
-  m = kern.corners(vj, {ws.hx.data(), ws.hy.data(), ws.hz.data(), ws.vkey.data(), ws.keep.data(),
-                        ws.corner.data()});
+  int m = 0;
+  if (ws.occ_shared) {
+    // The hand set's corners and quantiles.
+    vj.dx = ws.occ_d.data();
+    vj.dy = ws.occ_d.data() + listed;
+    vj.dz = ws.occ_d.data() + 2 * static_cast<size_t>(listed);
+    vj.g = sg;
+    vj.ng = R;
+    vj.n = listed;
+    m = kern.corners(vj, {ws.hx.data(), ws.hy.data(), ws.hz.data(), cg, nullptr, ws.keep.data()});
+  } else {
+    // This candidate alone: runs of voxels decoded and kept (in the L1
+    // cache), then the quantiles of those kept.
+    if (ws.vkey.size() < static_cast<size_t>(listed)) ws.vkey.resize(listed);
+    if (ws.run_d.empty()) {
+      ws.run_d.resize(3 * kCornerRun);
+      ws.run_key.resize(kCornerRun);
+    }
+    float* none[1] = {nullptr};
+    vj.dx = ws.run_d.data();
+    vj.dy = ws.run_d.data() + kCornerRun;
+    vj.dz = ws.run_d.data() + 2 * kCornerRun;
+    vj.key = ws.run_key.data();
+    for (int begin = 0; begin < listed; begin += kCornerRun) {
+      vj.n = std::min(kCornerRun, listed - begin);
+      kern.lattice(lattice_job(ws, ws.vlist.data() + begin, vj.n, job.voxel),
+                   {ws.run_d.data(), ws.run_d.data() + kCornerRun, ws.run_d.data() + 2 * kCornerRun,
+                    ws.run_key.data()});
+      m += kern.corners(vj, {ws.hx.data() + m, ws.hy.data() + m, ws.hz.data() + m, none,
+                             ws.vkey.data() + m, ws.keep.data()});
+    }
+    if (ws.vhash.size() < static_cast<size_t>(m)) ws.vhash.resize(m);
+    for (int r = 0; r < R; ++r) {
+      if (r % kPerHash == 0)
+        kern.hashes(ws.vkey.data(), m, kGolden * (r / kPerHash + 1), ws.vhash.data());
+      kern.quantiles(ws.vhash.data(), m, table_shift(r), normal_table().data(), cg[r]);
+    }
+  }
   if (m == 0) return 0;
 
   // Packed accumulators: no cell holds more than m points, so with
@@ -397,10 +460,8 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   jj.hx = ws.hx.data();
   jj.hy = ws.hy.data();
   jj.hz = ws.hz.data();
-  jj.hash = ws.vhash.data();
   jj.n = m;
   for (int a = 0; a < 3; ++a) jj.jh[a] = jh[a];
-  jj.table = table.data();
   jj.x0 = static_cast<float>(st.x0);
   jj.x1 = static_cast<float>(st.x1);
   jj.y0 = static_cast<float>(st.y0);
@@ -420,15 +481,12 @@ size_t add_occlusion(const Job& job, const Setup& st, Workspace& ws, const doubl
   const int S = st.size;
   size_t added = 0;
   for (int r = 0; r < job.realizations; ++r) {
-    if (r % kPerHash == 0)
-      kern.hashes(ws.vkey.data(), m, kGolden * (r / kPerHash + 1), ws.vhash.data());
-    jj.shift = table_shift(r);
+    jj.g = cg[r];
     const JitterOut jo{
         {ws.proj[0].sacc[r].data(), ws.proj[1].sacc[r].data(), ws.proj[2].sacc[r].data()},
         ws.e0.data(),
         ws.e1.data(),
         ws.e2.data(),
-        ws.vg.data(),
         range};
     kern.jitter(jj, jo);
     if (r == 0) added = static_cast<size_t>(range[6]);

@@ -55,31 +55,54 @@ struct RayJob {
 };
 
 // Listed voxels (indices in the voxel box, dims[0] fastest) -> their world
-// lattice keys and low corners in the hand frame, keeping only those whose
-// corners lie inside the hand-frame box [rlo, rhi] (the cuboid grown by the
-// largest jitter shift: the others cannot enter it in any realization).
-struct VoxelJob {
+// lattice keys and low corners relative to the sample, g h - s per world
+// axis (double): once per hand set.
+struct LatticeJob {
   const int32_t* idx;
   int n;
   int dims[3];
   int lat_lo[3];
-  double R[3][3], s[3], h;
+  double s[3], h;
+};
+
+struct LatticeOut {  // n entries each
+  double* dx;
+  double* dy;
+  double* dz;
+  uint64_t* key;
+};
+
+// Low corners relative to the sample (LatticeOut) -> the hand frame R d,
+// computed in double and rounded to float (the jitter works in float),
+// keeping only those inside the hand-frame box [rlo, rhi] (the cuboid grown
+// by the largest jitter shift: the others cannot enter it in any
+// realization), with their quantiles g[r] of each realization r < ng.
+struct VoxelJob {
+  const double* dx;
+  const double* dy;
+  const double* dz;
+  const uint64_t* key;  // if not null: the voxels' keys, kept along
+  const float* const* g;
+  int ng;
+  int n;
+  double R[3][3];
   double rlo[3], rhi[3];
 };
 
-struct VoxelOut {  // n entries each; the kept voxels first, in input order
-  // The corners in the hand frame, computed in double and rounded to float
-  // (the jitter works in float).
+struct VoxelOut {  // n entries each; the kept voxels, in input order
   float* hx;
   float* hy;
   float* hz;
-  uint64_t* key;
-  int32_t* scratch;  // 4 n
-  double* corner;    // 3 n
+  float* const* g;   // ng arrays
+  uint64_t* key;     // the kept keys (if VoxelJob::key)
+  int32_t* scratch;  // kCornerRun
 };
 
-// One jitter realization, in float: each corner shifted by its quantile
-// g = table[(hash >> shift) & 63] along jh; its cells in the three
+constexpr int kCornerRun = 512;
+constexpr int kMaxQuantileSets = 15;  // realizations (GraspImageEncoder: at most 15)
+
+// One jitter realization, in float: each corner shifted by its quantile g
+// along jh; its cells in the three
 // projections, q_p = row * size + col, and the values e_z / size_z,
 // e_x / size_x, e_y / size_y of the three projections (as
 // trunc(value * scale), scale a power of two), added to the packed
@@ -89,11 +112,9 @@ struct JitterJob {
   const float* hx;
   const float* hy;
   const float* hz;
-  const uint64_t* hash;
+  const float* g;  // the corners' normal quantiles in this realization
   int n;
-  int shift;           // bits of hash to drop (the top 6 of 10 bits per realization)
-  float jh[3];         // corner shift per unit of the normal quantile
-  const float* table;  // 64 normal quantiles
+  float jh[3];  // corner shift per unit of the normal quantile
   float x0, x1, y0, y1, z0, z1;
   float k0, k1, k2, iu0, iu1, iu2;
   float scale;    // fixed-point scale of a value (a power of two, at most 2^24)
@@ -112,7 +133,6 @@ struct JitterOut {
   uint64_t* e0;
   uint64_t* e1;
   uint64_t* e2;
-  float* g;
   // Inside corners: min, max of the cell along hand x, y, z; their count.
   int32_t* range;  // 7
 };
@@ -126,10 +146,13 @@ struct OcclusionKernels {
   // camera's mark), in increasing order, and resets the whole box to 0;
   // `list` has room for n + 64 entries. Returns their count.
   int (*list_voxels)(uint8_t* vox, int n, uint8_t want, int32_t* list);
+  void (*lattice)(const LatticeJob& job, const LatticeOut& out);
   // Returns the number of voxels kept (see VoxelJob).
   int (*corners)(const VoxelJob& job, const VoxelOut& out);
   // out[i] = splitmix64 finalizer of key[i] + salt.
   void (*hashes)(const uint64_t* key, int n, uint64_t salt, uint64_t* out);
+  // g[i] = table[(hash[i] >> shift) & 63] (a 64-entry table).
+  void (*quantiles)(const uint64_t* hash, int n, int shift, const float* table, float* g);
   void (*jitter)(const JitterJob& job, const JitterOut& out);
   // One realization's "max mean - mean" plane of the cells in rows r0..r1,
   // columns c0..c1 (cells row-major, S per row; packed accumulators: count

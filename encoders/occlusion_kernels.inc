@@ -235,63 +235,64 @@ int list_voxels(uint8_t* __restrict vox, int n, uint8_t want, int32_t* __restric
   return c;
 }
 
-// One run of corners(): the n voxels idx[0..n) into hx.. key from index 0,
-// the kept ones first; returns their count.
-int corners_run(const VoxelJob& j, const int32_t* __restrict idx, int n, float* __restrict hx,
-                float* __restrict hy, float* __restrict hz, uint64_t* __restrict key,
-                int32_t* __restrict scratch, double* __restrict corner) {
-  int32_t* __restrict keep = scratch;
-  int32_t* __restrict xs = scratch + n;
-  int32_t* __restrict ys = scratch + 2 * n;
-  int32_t* __restrict zs = scratch + 3 * n;
-  // Scalars, not arrays: the vectorizer keeps them in registers.
-  const double r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
-  const double r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
-  const double r20 = j.R[2][0], r21 = j.R[2][1], r22 = j.R[2][2];
+void lattice(const LatticeJob& j, const LatticeOut& o) {
   const double s0 = j.s[0], s1 = j.s[1], s2 = j.s[2], h = j.h;
-  const double lo0 = j.rlo[0], lo1 = j.rlo[1], lo2 = j.rlo[2];
-  const double hi0 = j.rhi[0], hi1 = j.rhi[1], hi2 = j.rhi[2];
   const int l0 = j.lat_lo[0], l1 = j.lat_lo[1], l2 = j.lat_lo[2];
   const int d0 = j.dims[0], d01 = j.dims[0] * j.dims[1];
   // Box index -> (x, y, z) in double: (i + 0.5) / d is at least 0.5 / d
   // from an integer, far more than the rounding of the product.
   const double inv0 = 1.0 / d0, inv01 = 1.0 / d01;
-  // First the lattice coordinates, then the corners (two loops vectorize).
-  for (int i = 0; i < n; ++i) {
+  const int32_t* __restrict idx = j.idx;
+  double* __restrict dx = o.dx;
+  double* __restrict dy = o.dy;
+  double* __restrict dz = o.dz;
+  uint64_t* __restrict key = o.key;
+  for (int i = 0; i < j.n; ++i) {
     const int v = idx[i];
     const int z = static_cast<int>((v + 0.5) * inv01);
     const int rest = v - z * d01;
     const int y = static_cast<int>((rest + 0.5) * inv0);
-    xs[i] = rest - y * d0 + l0;
-    ys[i] = y + l1;
-    zs[i] = z + l2;
-  }
-  double* __restrict dx_ = corner;
-  double* __restrict dy_ = corner + n;
-  double* __restrict dz_ = corner + 2 * n;
-  for (int i = 0; i < n; ++i) {
-    const int gx = xs[i], gy = ys[i], gz = zs[i];
+    const int gx = rest - y * d0 + l0, gy = y + l1, gz = z + l2;
     // As occlusion.cpp's voxel_key.
     key[i] = (static_cast<uint64_t>(static_cast<uint32_t>(gx)) << 42) ^
              (static_cast<uint64_t>(static_cast<uint32_t>(gy)) << 21) ^
              static_cast<uint64_t>(static_cast<uint32_t>(gz));
-    // As Setup::to_hand of the corner (gx, gy, gz) * h, in double.
-    const double dx = gx * h - s0, dy = gy * h - s1, dz = gz * h - s2;
-    dx_[i] = r00 * dx + r01 * dy + r02 * dz;
-    dy_[i] = r10 * dx + r11 * dy + r12 * dz;
-    dz_[i] = r20 * dx + r21 * dy + r22 * dz;
+    // As Setup::to_hand's difference for the corner (gx, gy, gz) * h.
+    dx[i] = gx * h - s0;
+    dy[i] = gy * h - s1;
+    dz[i] = gz * h - s2;
   }
-  // The jitter takes the corners in float (a separate loop: mixed widths in
-  // the one above would not vectorize).
+}
+
+// One run of corners(): voxels begin .. begin + n into hx.. from index 0,
+// the kept ones first; returns their count.
+int corners_run(const VoxelJob& j, int begin, int n, float* __restrict hx, float* __restrict hy,
+                float* __restrict hz, float* const* g, uint64_t* __restrict key,
+                int32_t* __restrict keep) {
+  // Scalars, not arrays: the vectorizer keeps them in registers.
+  const double r00 = j.R[0][0], r01 = j.R[0][1], r02 = j.R[0][2];
+  const double r10 = j.R[1][0], r11 = j.R[1][1], r12 = j.R[1][2];
+  const double r20 = j.R[2][0], r21 = j.R[2][1], r22 = j.R[2][2];
+  const double lo0 = j.rlo[0], lo1 = j.rlo[1], lo2 = j.rlo[2];
+  const double hi0 = j.rhi[0], hi1 = j.rhi[1], hi2 = j.rhi[2];
+  const double* __restrict dx_ = j.dx + begin;
+  const double* __restrict dy_ = j.dy + begin;
+  const double* __restrict dz_ = j.dz + begin;
+  // As Setup::to_hand, in double; the jitter takes the corners in float.
   for (int i = 0; i < n; ++i) {
-    const double a = dx_[i], b = dy_[i], c = dz_[i];
+    const double dx = dx_[i], dy = dy_[i], dz = dz_[i];
+    const double a = r00 * dx + r01 * dy + r02 * dz;
+    const double b = r10 * dx + r11 * dy + r12 * dz;
+    const double c = r20 * dx + r21 * dy + r22 * dz;
     hx[i] = static_cast<float>(a);
     hy[i] = static_cast<float>(b);
     hz[i] = static_cast<float>(c);
     keep[i] = (a >= lo0) & (a <= hi0) & (b >= lo1) & (b <= hi1) & (c >= lo2) & (c <= hi2);
   }
-  // Branch-free compaction (in place: the write index never passes the read
-  // one) of the voxels that can reach the cuboid.
+  // Branch-free compaction (in place for the corners: the write index never
+  // passes the read one) of the voxels that can reach the cuboid, with
+  // their quantiles.
+  const int ng = j.ng;
   int m = 0, i = 0;
 #ifdef __AVX512F__
   // Eight at a time with the compress instructions (plain data moves: the
@@ -303,11 +304,14 @@ int corners_run(const VoxelJob& j, const int32_t* __restrict idx, int n, float* 
     const __m256 x = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hx + i));
     const __m256 y = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hy + i));
     const __m256 z = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hz + i));
-    const __m512i kk = _mm512_maskz_compress_epi64(mk, _mm512_loadu_si512(key + i));
     _mm256_storeu_ps(hx + m, x);
     _mm256_storeu_ps(hy + m, y);
     _mm256_storeu_ps(hz + m, z);
-    _mm512_storeu_si512(key + m, kk);
+    for (int r = 0; r < ng; ++r)
+      _mm256_storeu_ps(g[r] + m, _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(j.g[r] + begin + i)));
+    if (j.key)
+      _mm512_storeu_si512(key + m,
+                          _mm512_maskz_compress_epi64(mk, _mm512_loadu_si512(j.key + begin + i)));
     m += __builtin_popcount(mk);
   }
 #endif
@@ -316,22 +320,24 @@ int corners_run(const VoxelJob& j, const int32_t* __restrict idx, int n, float* 
     hx[m] = hx[i];
     hy[m] = hy[i];
     hz[m] = hz[i];
-    key[m] = key[i];
+    for (int r = 0; r < ng; ++r) g[r][m] = j.g[r][begin + i];
+    if (j.key) key[m] = j.key[begin + i];
     m += k;
   }
   return m;
 }
 
 int corners(const VoxelJob& j, const VoxelOut& o) {
-  // Runs of 512 voxels: the intermediate arrays stay in the L1 cache. The
+  // Runs of kCornerRun voxels: the keep flags stay in the L1 cache. The
   // kept voxels of a run go right after those of the runs before (at most
   // as far as the run's own start).
-  constexpr int kRun = 512;
   int m = 0;
-  for (int begin = 0; begin < j.n; begin += kRun) {
-    const int n = min_i(kRun, j.n - begin);
-    m += corners_run(j, j.idx + begin, n, o.hx + m, o.hy + m, o.hz + m, o.key + m, o.scratch,
-                     o.corner);
+  float* g[kMaxQuantileSets];
+  for (int begin = 0; begin < j.n; begin += kCornerRun) {
+    const int n = min_i(kCornerRun, j.n - begin);
+    for (int r = 0; r < j.ng; ++r) g[r] = o.g[r] + m;
+    m += corners_run(j, begin, n, o.hx + m, o.hy + m, o.hz + m, g, j.key ? o.key + m : nullptr,
+                     o.scratch);
   }
   return m;
 }
@@ -340,8 +346,8 @@ void hashes(const uint64_t* __restrict key, int n, uint64_t salt, uint64_t* __re
   for (int i = 0; i < n; ++i) out[i] = mix64(key[i] + salt);
 }
 
-__attribute__((noinline)) void quantiles(const uint64_t* __restrict hash, int n, int shift,
-                                         const float* __restrict table, float* __restrict g) {
+void quantiles(const uint64_t* __restrict hash, int n, int shift, const float* __restrict table,
+               float* __restrict g) {
   int i = 0;
 #if defined(__AVX512F__)
   // The 64-entry table in four registers: two permutes pick from entries
@@ -526,13 +532,11 @@ void jitter(const JitterJob& j, const JitterOut& o) {
   uint64_t* __restrict acc2 = o.acc[2];
   const uint64_t unit = j.unit;
   // Blocks of kJitterBlock corners: the intermediate arrays stay in the L1
-  // cache. Per block the quantiles first (a table lookup), then the
-  // geometry, then the three scatters (integer adds: the order does not
+  // cache. Per block the geometry, then the three scatters (integer adds: the order does not
   // matter; points outside the cuboid go to the dummy cells).
   for (int begin = 0; begin < j.n; begin += kJitterBlock) {
     const int n = min_i(kJitterBlock, j.n - begin);
-    quantiles(j.hash + begin, n, j.shift, j.table, o.g);
-    shifted_cells(j, begin, n, o.g, o.e0, o.e1, o.e2, range);
+    shifted_cells(j, begin, n, j.g + begin, o.e0, o.e1, o.e2, range);
     const uint64_t* __restrict e0 = o.e0;
     const uint64_t* __restrict e1 = o.e1;
     const uint64_t* __restrict e2 = o.e2;
@@ -627,7 +631,8 @@ void median3(const float* __restrict a, const float* __restrict b, const float* 
 }  // namespace
 
 const OcclusionKernels& kernels() {
-  static const OcclusionKernels k{&mark_rays, &list_voxels,     &corners,         &hashes,
-                                  &jitter,    &occlusion_plane, &occlusion_means, &median3};
+  static const OcclusionKernels k{&mark_rays,       &list_voxels, &lattice, &corners,
+                                  &hashes,          &quantiles,   &jitter,  &occlusion_plane,
+                                  &occlusion_means, &median3};
   return k;
 }

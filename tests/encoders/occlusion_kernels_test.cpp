@@ -235,99 +235,149 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
   std::normal_distribution<float> normal(0, 1);
   for (auto& t : table) t = normal(rng);
   for (int n : {1, 5, 17, 640, 3001, 20001}) {
-    grasp_detail::VoxelJob vj{};
-    vj.dims[0] = 61;  // odd sizes
-    vj.dims[1] = 57;
-    vj.dims[2] = 63;
+    grasp_detail::LatticeJob lj{};
+    lj.dims[0] = 61;  // odd sizes
+    lj.dims[1] = 57;
+    lj.dims[2] = 63;
     // Distinct box indices in random order (a list of occluded voxels).
-    const int nbox = vj.dims[0] * vj.dims[1] * vj.dims[2];
+    const int nbox = lj.dims[0] * lj.dims[1] * lj.dims[2];
     std::vector<int32_t> all(nbox);
     for (int v = 0; v < nbox; ++v) all[v] = v;
     std::shuffle(all.begin(), all.end(), rng);
     const std::vector<int32_t> idx(all.begin(), all.begin() + n);
-    vj.idx = idx.data();
+    lj.idx = idx.data();
+    lj.n = n;
+    lj.lat_lo[0] = 70;
+    lj.lat_lo[1] = -80;
+    lj.lat_lo[2] = 140;
+    lj.s[0] = 0.3015;  // the box centre
+    lj.s[1] = -0.1545;
+    lj.s[2] = 0.5145;
+    lj.h = 0.003;
+    // The lattice: integer division of the box index, the key, the corner
+    // relative to the sample.
+    std::vector<double> d(3 * n);
+    std::vector<uint64_t> key(n);
+    ref.lattice(lj, {d.data(), d.data() + n, d.data() + 2 * n, key.data()});
+    for (int i = 0; i < n; ++i) {
+      const int d01 = lj.dims[0] * lj.dims[1];
+      const int gz = idx[i] / d01 + lj.lat_lo[2];
+      const int gy = idx[i] % d01 / lj.dims[0] + lj.lat_lo[1];
+      const int gx = idx[i] % lj.dims[0] + lj.lat_lo[0];
+      ASSERT_EQ(key[i], (uint64_t(uint32_t(gx)) << 42) ^ (uint64_t(uint32_t(gy)) << 21) ^
+                            uint64_t(uint32_t(gz)))
+          << i;
+      ASSERT_EQ(d[i], gx * lj.h - lj.s[0]) << i;
+      ASSERT_EQ(d[n + i], gy * lj.h - lj.s[1]) << i;
+      ASSERT_EQ(d[2 * n + i], gz * lj.h - lj.s[2]) << i;
+    }
+    // Two realizations' quantiles from one hash (bits 63..54 and 53..44).
+    std::vector<uint64_t> hash(n);
+    ref.hashes(key.data(), n, 0x9e3779b97f4a7c15ull, hash.data());
+    std::vector<float> q0(n), q1(n);
+    ref.quantiles(hash.data(), n, 58, table.data(), q0.data());
+    ref.quantiles(hash.data(), n, 48, table.data(), q1.data());
+    for (int i = 0; i < n; ++i) {
+      ASSERT_EQ(q0[i], table[(hash[i] >> 58) & 63]) << i;
+      ASSERT_EQ(q1[i], table[(hash[i] >> 48) & 63]) << i;
+    }
+    for (Isa isa : simd_isas()) {
+      const OcclusionKernels& k = grasp_detail::occlusion_kernels(isa);
+      std::vector<double> gd(3 * n);
+      std::vector<uint64_t> gk(n), gh(n);
+      k.lattice(lj, {gd.data(), gd.data() + n, gd.data() + 2 * n, gk.data()});
+      EXPECT_EQ(std::memcmp(gd.data(), d.data(), sizeof(double) * 3 * n), 0) << isa_name(isa);
+      EXPECT_EQ(gk, key) << isa_name(isa);
+      k.hashes(key.data(), n, 0x9e3779b97f4a7c15ull, gh.data());
+      EXPECT_EQ(gh, hash) << isa_name(isa);
+      std::vector<float> g0(n);
+      k.quantiles(hash.data(), n, 48, table.data(), g0.data());
+      EXPECT_EQ(std::memcmp(g0.data(), q1.data(), sizeof(float) * n), 0) << isa_name(isa);
+    }
+    // The corners: in the hand frame (double, handed on in float), kept
+    // when inside [rlo, rhi], with their quantiles (or their keys).
+    grasp_detail::VoxelJob vj{};
+    vj.dx = d.data();
+    vj.dy = d.data() + n;
+    vj.dz = d.data() + 2 * n;
+    const float* qs[2] = {q0.data(), q1.data()};
+    vj.g = qs;
+    vj.ng = 2;
     vj.n = n;
-    vj.lat_lo[0] = 70;
-    vj.lat_lo[1] = -80;
-    vj.lat_lo[2] = 140;
     random_rotation(rng, vj.R);
-    vj.s[0] = 0.3015;  // the box centre
-    vj.s[1] = -0.1545;
-    vj.s[2] = 0.5145;
-    vj.h = 0.003;
     for (int a = 0; a < 3; ++a) {
       vj.rlo[a] = -0.03 - 0.01 * a;
       vj.rhi[a] = 0.035 + 0.005 * a;
     }
-    // The definition: integer division of the box index, the corner in the
-    // hand frame, kept when inside [rlo, rhi].
-    std::vector<float> wx, wy, wz;
+    std::vector<float> wx, wy, wz, wg0, wg1;
     std::vector<uint64_t> wkey;
     for (int i = 0; i < n; ++i) {
-      const int d01 = vj.dims[0] * vj.dims[1];
-      const int gz = idx[i] / d01 + vj.lat_lo[2];
-      const int gy = idx[i] % d01 / vj.dims[0] + vj.lat_lo[1];
-      const int gx = idx[i] % vj.dims[0] + vj.lat_lo[0];
-      const double d[3] = {gx * vj.h - vj.s[0], gy * vj.h - vj.s[1], gz * vj.h - vj.s[2]};
+      const double di[3] = {d[i], d[n + i], d[2 * n + i]};
       double c[3];
       for (int a = 0; a < 3; ++a) {
-        const double p0 = vj.R[a][0] * d[0], p1 = vj.R[a][1] * d[1], p2 = vj.R[a][2] * d[2];
+        const double p0 = vj.R[a][0] * di[0], p1 = vj.R[a][1] * di[1], p2 = vj.R[a][2] * di[2];
         c[a] = p0 + p1 + p2;
       }
       bool keep = true;
       for (int a = 0; a < 3; ++a) keep = keep && c[a] >= vj.rlo[a] && c[a] <= vj.rhi[a];
       if (!keep) continue;
-      // Computed in double, handed on in float.
       wx.push_back(static_cast<float>(c[0]));
       wy.push_back(static_cast<float>(c[1]));
       wz.push_back(static_cast<float>(c[2]));
-      wkey.push_back((uint64_t(uint32_t(gx)) << 42) ^ (uint64_t(uint32_t(gy)) << 21) ^
-                     uint64_t(uint32_t(gz)));
+      wg0.push_back(q0[i]);
+      wg1.push_back(q1[i]);
+      wkey.push_back(key[i]);
     }
     if (n > 100) EXPECT_GT(wx.size(), 0u) << "no corner kept: the test data miss the box";
     if (n > 100) EXPECT_LT(wx.size(), size_t(n)) << "every corner kept: the box test is idle";
-    std::vector<float> hx(n), hy(n), hz(n);
-    std::vector<uint64_t> key(n);
-    std::vector<int32_t> keep(4 * n);
-    std::vector<double> corner(3 * n);
-    const int kept =
-        ref.corners(vj, {hx.data(), hy.data(), hz.data(), key.data(), keep.data(), corner.data()});
+    if (n > 10000) EXPECT_GT(n, 3 * grasp_detail::kCornerRun) << "several runs";
+    std::vector<float> hx(n), hy(n), hz(n), g0(n), g1(n);
+    std::vector<int32_t> keep(grasp_detail::kCornerRun);
+    float* gs[2] = {g0.data(), g1.data()};
+    const int kept = ref.corners(vj, {hx.data(), hy.data(), hz.data(), gs, nullptr, keep.data()});
     ASSERT_EQ(kept, static_cast<int>(wx.size()));
     for (int i = 0; i < kept; ++i) {
-      ASSERT_EQ(key[i], wkey[i]) << i;
       ASSERT_EQ(hx[i], wx[i]) << i;
       ASSERT_EQ(hy[i], wy[i]) << i;
       ASSERT_EQ(hz[i], wz[i]) << i;
+      ASSERT_EQ(g0[i], wg0[i]) << i;
+      ASSERT_EQ(g1[i], wg1[i]) << i;
     }
-    std::vector<uint64_t> hash(kept);
-    ref.hashes(key.data(), kept, 0x9e3779b97f4a7c15ull, hash.data());
+    // The same voxels with their keys instead of quantiles.
+    grasp_detail::VoxelJob vk = vj;
+    vk.key = key.data();
+    vk.ng = 0;
+    std::vector<float> kx(n), ky(n), kz(n);
+    std::vector<uint64_t> kk(n);
+    ASSERT_EQ(ref.corners(vk, {kx.data(), ky.data(), kz.data(), nullptr, kk.data(), keep.data()}),
+              kept);
+    EXPECT_EQ(std::vector<uint64_t>(kk.begin(), kk.begin() + kept), wkey);
+    EXPECT_EQ(std::memcmp(kx.data(), hx.data(), 4 * kept), 0);
     for (Isa isa : simd_isas()) {
-      std::vector<float> gx(n), gy(n), gz(n);
-      std::vector<uint64_t> gk(n), gh(kept);
-      const int got = grasp_detail::occlusion_kernels(isa).corners(
-          vj, {gx.data(), gy.data(), gz.data(), gk.data(), keep.data(), corner.data()});
+      const OcclusionKernels& k = grasp_detail::occlusion_kernels(isa);
+      std::vector<float> gx(n), gy(n), gz(n), a0(n), a1(n);
+      float* ga[2] = {a0.data(), a1.data()};
+      const int got = k.corners(vj, {gx.data(), gy.data(), gz.data(), ga, nullptr, keep.data()});
       ASSERT_EQ(got, kept) << isa_name(isa);
       EXPECT_EQ(std::memcmp(gx.data(), hx.data(), 4 * kept), 0) << isa_name(isa);
       EXPECT_EQ(std::memcmp(gy.data(), hy.data(), 4 * kept), 0) << isa_name(isa);
       EXPECT_EQ(std::memcmp(gz.data(), hz.data(), 4 * kept), 0) << isa_name(isa);
-      EXPECT_EQ(std::vector<uint64_t>(gk.begin(), gk.begin() + kept),
-                std::vector<uint64_t>(key.begin(), key.begin() + kept))
-          << isa_name(isa);
-      grasp_detail::occlusion_kernels(isa).hashes(key.data(), kept, 0x9e3779b97f4a7c15ull,
-                                                  gh.data());
-      EXPECT_EQ(gh, hash) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(a0.data(), g0.data(), 4 * kept), 0) << isa_name(isa);
+      EXPECT_EQ(std::memcmp(a1.data(), g1.data(), 4 * kept), 0) << isa_name(isa);
+      std::vector<uint64_t> gk(n);
+      ASSERT_EQ(k.corners(vk, {gx.data(), gy.data(), gz.data(), nullptr, gk.data(), keep.data()}),
+                kept);
+      EXPECT_EQ(std::vector<uint64_t>(gk.begin(), gk.begin() + kept), wkey) << isa_name(isa);
     }
     if (kept == 0) continue;
     JitterJob j{};
     j.hx = hx.data();
     j.hy = hy.data();
     j.hz = hz.data();
-    j.hash = hash.data();
+    j.g = g0.data();
     j.n = kept;
-    j.shift = 44;
     for (int a = 0; a < 3; ++a)
       j.jh[a] = static_cast<float>(0.0009 * (vj.R[a][0] + vj.R[a][1] + vj.R[a][2]));
-    j.table = table.data();
     j.x0 = -0.02f;
     j.x1 = 0.04f;
     j.y0 = -0.05f;
@@ -347,21 +397,15 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     struct Buffers {
       std::vector<uint64_t> acc[3];
       std::vector<uint64_t> e0, e1, e2;
-      std::vector<float> g;
       int32_t range[7];
       Buffers() {
         const int B = grasp_detail::kJitterBlock;
         for (auto& a : acc) a.assign(60 * 60 + 16, 0);
         for (auto* v : {&e0, &e1, &e2}) v->resize(B);
-        g.resize(B);
       }
       JitterOut out() {
-        return {{acc[0].data(), acc[1].data(), acc[2].data()},
-                e0.data(),
-                e1.data(),
-                e2.data(),
-                g.data(),
-                range};
+        return {
+            {acc[0].data(), acc[1].data(), acc[2].data()}, e0.data(), e1.data(), e2.data(), range};
       }
       // The image cells (the 16 dummy cells past them collect the corners
       // outside the cuboid).
@@ -375,7 +419,7 @@ TEST(OcclusionKernels, CornersJitterAndPlaneSameOnEveryIsa) {
     for (auto& a : def) a.assign(cells, 0);
     int def_range[7] = {60, -1, 60, -1, 60, -1, 0};
     for (int i = 0; i < kept; ++i) {
-      const float g = table[(hash[i] >> 44) & 63];
+      const float g = g0[i];
       const float q[3] = {hx[i] + g * j.jh[0], hy[i] + g * j.jh[1], hz[i] + g * j.jh[2]};
       const bool in =
           q[0] > j.x0 && q[0] < j.x1 && q[1] > j.y0 && q[1] < j.y1 && q[2] > j.z0 && q[2] < j.z1;
