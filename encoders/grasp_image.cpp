@@ -207,8 +207,11 @@ inline void projection_cells(int S, int c0, int c1, int c2, int cell[3]) {
 
 // The point-scan events of one buffer-full, per thread: kScanChunk points
 // (at most kScanRanges ranges) a call, + 16 entries for whole-vector stores.
+// Ranges less than kScanMergeGap points apart are scanned as one (the points
+// between them give no event: see encode_one), which the capacity allows for.
 constexpr uint32_t kScanChunk = 1024;
 constexpr int kScanRanges = 256;
+constexpr uint32_t kScanMergeGap = 16;
 
 ScanEvents thread_scan_events() {
   struct Buffers {
@@ -218,7 +221,7 @@ ScanEvents thread_scan_events() {
     std::vector<double> height[3];
     std::vector<float> exact_d2;
     Buffers() {
-      const size_t n = kScanChunk + 16;
+      const size_t n = kScanChunk + kScanRanges * kScanMergeGap + 16;
       for (auto* v : {&index, &weight, &exact, &neighbour}) v->resize(n);
       for (int p = 0; p < 3; ++p) {
         cell[p].resize(n);
@@ -324,13 +327,20 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   ss.neighbours = whole_neighbourhood;
   static const PointScanKernels& kern = point_scan_kernels();
   const ScanEvents ev = thread_scan_events();
-  // Ranges are collected and scanned kScanChunk points at a time.
+  // Ranges are collected and scanned kScanChunk points (kScanRanges spans)
+  // at a time. Within a call, spans (in increasing point order) less than
+  // kScanMergeGap points apart are merged into one range: fewer part-filled
+  // vectors. The points in between are outside the grown box of the spans'
+  // selection, which the kernel's float tests only pass within rounding of
+  // a face, as Exact events that the double tests below reject: no event is
+  // added and the calls (their points and order) are the same.
   ScanRange ranges[kScanRanges];
-  int nranges = 0;
+  int nranges = 0, nspans = 0;
   uint32_t queued = 0;
+  const bool merge = !whole_neighbourhood;  // (the neighbours' list would change)
   auto flush = [&]() {
     const ScanCounts r = kern.scan(ss, ranges, nranges, ev);
-    nranges = 0;
+    nranges = nspans = 0;
     queued = 0;
     in_closing += r.closing;
     if (whole_neighbourhood)
@@ -370,12 +380,17 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
   };
   auto scan_span = [&](uint32_t begin, uint32_t end) {
     for (uint32_t c = begin; c < end;) {
-      if (queued == kScanChunk || nranges == kScanRanges) {
+      if (queued == kScanChunk || nspans == kScanRanges) {
         flush();
         continue;
       }
       const uint32_t ce = std::min<uint32_t>(end, c + (kScanChunk - queued));
-      ranges[nranges++] = ScanRange{c, ce};
+      ScanRange* last = nranges ? &ranges[nranges - 1] : nullptr;
+      if (merge && last && c >= last->end && c - last->end < kScanMergeGap)
+        last->end = ce;
+      else
+        ranges[nranges++] = ScanRange{c, ce};
+      ++nspans;
       queued += ce - c;
       c = ce;
     }
