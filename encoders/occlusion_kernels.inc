@@ -278,8 +278,52 @@ int corners_run(const VoxelJob& j, int begin, int n, float* __restrict hx, float
   const double* __restrict dx_ = j.dx + begin;
   const double* __restrict dy_ = j.dy + begin;
   const double* __restrict dz_ = j.dz + begin;
+  const int ng = j.ng;
+  int m = 0, first = 0;
+#ifdef __AVX512F__
+  // Eight at a time: the loops below in one, with the same operations lane
+  // by lane, the kept lanes packed with the compress instructions (plain
+  // data moves). Storing eight lanes at m <= i only overwrites entries
+  // already used.
+  {
+    const __m512d v00 = _mm512_set1_pd(r00), v01 = _mm512_set1_pd(r01), v02 = _mm512_set1_pd(r02);
+    const __m512d v10 = _mm512_set1_pd(r10), v11 = _mm512_set1_pd(r11), v12 = _mm512_set1_pd(r12);
+    const __m512d v20 = _mm512_set1_pd(r20), v21 = _mm512_set1_pd(r21), v22 = _mm512_set1_pd(r22);
+    const __m512d vl0 = _mm512_set1_pd(lo0), vl1 = _mm512_set1_pd(lo1), vl2 = _mm512_set1_pd(lo2);
+    const __m512d vh0 = _mm512_set1_pd(hi0), vh1 = _mm512_set1_pd(hi1), vh2 = _mm512_set1_pd(hi2);
+    auto row = [](__m512d r0, __m512d r1, __m512d r2, __m512d x, __m512d y, __m512d z) {
+      return _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r0, x), _mm512_mul_pd(r1, y)),
+                           _mm512_mul_pd(r2, z));
+    };
+    for (; first + 8 <= n; first += 8) {
+      const int i = first;
+      const __m512d dx = _mm512_loadu_pd(dx_ + i), dy = _mm512_loadu_pd(dy_ + i),
+                    dz = _mm512_loadu_pd(dz_ + i);
+      const __m512d a = row(v00, v01, v02, dx, dy, dz);
+      const __m512d b = row(v10, v11, v12, dx, dy, dz);
+      const __m512d c = row(v20, v21, v22, dx, dy, dz);
+      __mmask8 mk = _mm512_cmp_pd_mask(a, vl0, _CMP_GE_OQ);
+      mk = _mm512_mask_cmp_pd_mask(mk, a, vh0, _CMP_LE_OQ);
+      mk = _mm512_mask_cmp_pd_mask(mk, b, vl1, _CMP_GE_OQ);
+      mk = _mm512_mask_cmp_pd_mask(mk, b, vh1, _CMP_LE_OQ);
+      mk = _mm512_mask_cmp_pd_mask(mk, c, vl2, _CMP_GE_OQ);
+      mk = _mm512_mask_cmp_pd_mask(mk, c, vh2, _CMP_LE_OQ);
+      _mm256_storeu_ps(hx + m, _mm256_maskz_compress_ps(mk, _mm512_cvtpd_ps(a)));
+      _mm256_storeu_ps(hy + m, _mm256_maskz_compress_ps(mk, _mm512_cvtpd_ps(b)));
+      _mm256_storeu_ps(hz + m, _mm256_maskz_compress_ps(mk, _mm512_cvtpd_ps(c)));
+      for (int r = 0; r < ng; ++r)
+        _mm256_storeu_ps(g[r] + m,
+                         _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(j.g[r] + begin + i)));
+      if (j.key)
+        _mm512_storeu_si512(key + m,
+                            _mm512_maskz_compress_epi64(mk, _mm512_loadu_si512(j.key + begin + i)));
+      m += __builtin_popcount(mk);
+    }
+  }
+#endif
   // As Setup::to_hand, in double; the jitter takes the corners in float.
-  for (int i = 0; i < n; ++i) {
+  // (The voxels from `first` on, written from m on: m <= first.)
+  for (int i = first; i < n; ++i) {
     const double dx = dx_[i], dy = dy_[i], dz = dz_[i];
     const double a = r00 * dx + r01 * dy + r02 * dz;
     const double b = r10 * dx + r11 * dy + r12 * dz;
@@ -292,30 +336,7 @@ int corners_run(const VoxelJob& j, int begin, int n, float* __restrict hx, float
   // Branch-free compaction (in place for the corners: the write index never
   // passes the read one) of the voxels that can reach the cuboid, with
   // their quantiles.
-  const int ng = j.ng;
-  int m = 0, i = 0;
-#ifdef __AVX512F__
-  // Eight at a time with the compress instructions (plain data moves: the
-  // same result as the loop below). Storing eight lanes at m <= i only
-  // overwrites entries already loaded.
-  for (; i + 8 <= n; i += 8) {
-    const __m256i k8 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(keep + i));
-    const __mmask8 mk = _mm256_test_epi32_mask(k8, k8);
-    const __m256 x = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hx + i));
-    const __m256 y = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hy + i));
-    const __m256 z = _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(hz + i));
-    _mm256_storeu_ps(hx + m, x);
-    _mm256_storeu_ps(hy + m, y);
-    _mm256_storeu_ps(hz + m, z);
-    for (int r = 0; r < ng; ++r)
-      _mm256_storeu_ps(g[r] + m, _mm256_maskz_compress_ps(mk, _mm256_loadu_ps(j.g[r] + begin + i)));
-    if (j.key)
-      _mm512_storeu_si512(key + m,
-                          _mm512_maskz_compress_epi64(mk, _mm512_loadu_si512(j.key + begin + i)));
-    m += __builtin_popcount(mk);
-  }
-#endif
-  for (; i < n; ++i) {
+  for (int i = first; i < n; ++i) {
     const int k = keep[i];
     hx[m] = hx[i];
     hy[m] = hy[i];
