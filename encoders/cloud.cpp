@@ -158,6 +158,11 @@ void EncoderCloud::build(const float* data, size_t stride, size_t n,
   }
   for (size_t c = 0; c < total_cells; ++c) cell_start_[c + 1] += cell_start_[c];
   stats_.distinct_points = x_.size();
+  uint32_t last = 0;
+  for (const uint32_t i : input_index_) last = std::max(last, i);
+  point_of_input_.assign(static_cast<size_t>(last) + 1, 0);
+  for (size_t p = 0; p < input_index_.size(); ++p)
+    point_of_input_[input_index_[p]] = static_cast<uint32_t>(p);
 }
 
 }  // namespace dome

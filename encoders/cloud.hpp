@@ -55,6 +55,10 @@ class EncoderCloud {
   // Position in the input (the largest of merged duplicates). GPD's
   // neighbour order breaks distance ties by it.
   const uint32_t* input_index() const { return input_index_.data(); }
+  // The inverse: point_of_input()[input_index()[i]] == i (other entries 0).
+  // The encoders keep only a cell's largest key, whose low 32 bits are the
+  // winning point's input index.
+  const uint32_t* point_of_input() const { return point_of_input_.data(); }
 
   // Calls fn(begin, end) for contiguous point ranges that together hold every
   // point inside the axis-aligned box [lo, hi] (and possibly some outside).
@@ -154,7 +158,7 @@ class EncoderCloud {
   CloudStats stats_;
   std::vector<Eigen::Vector3d> cameras_;
   std::vector<float> x_, y_, z_, nx_, ny_, nz_;
-  std::vector<uint32_t> weight_, mask_, input_index_;
+  std::vector<uint32_t> weight_, mask_, input_index_, point_of_input_;
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   double inv_cell_ = 1;
   int dims_[3] = {0, 0, 0};

@@ -155,40 +155,45 @@ Accum& thread_accum(int cells) {
   if (static_cast<int>(a.cells[0].size()) != cells)
     for (int p = 0; p < 3; ++p) {
       a.cells[p].assign(cells, CellAcc{0, 0, 0, 0.0});
+      a.keys[p].assign(cells, 0);
       a.touched[p].assign(cells, 0);
       a.ntouched[p] = 0;
     }
   return a;
 }
 
-// Projection p's scatter update for the events [0, n): per cell the sum of
-// weights and of weight * value, and the largest key with its point index.
-// Branch-free (which point wins is unpredictable): every event writes its
-// cell into the touched list, which only advances when the cell was
-// untouched; keys have bit 63 set, so an untouched cell is the one whose key
-// is 0, and any point wins there.
+// Projection p's scatter update for the events [0, n): per cell the largest
+// key and (HEIGHT) the sums of weights and of weight * value. Branch-free:
+// every event writes its cell into the touched list, which only advances
+// when the cell was untouched; keys have bit 63 set, so an untouched cell is
+// the one whose key is 0.
 template <bool HEIGHT>
-void update_projection(CellAcc* __restrict acc, int* __restrict touched, int& ntouched,
-                       const int32_t* __restrict cell, const uint64_t* __restrict key,
-                       const uint32_t* __restrict weight, const double* __restrict value,
-                       const uint32_t* __restrict index, int n) {
+void update_projection(CellAcc* __restrict acc, uint64_t* __restrict keys, int* __restrict touched,
+                       int& ntouched, const int32_t* __restrict cell,
+                       const uint64_t* __restrict key, const uint32_t* __restrict weight,
+                       const double* __restrict value, int n) {
   int nt = ntouched;
   auto one = [&](int e) {
     const int c = cell[e];
-    CellAcc& a = acc[c];
-    const uint64_t k = key[e], old = a.key;
+    const uint64_t k = key[e];
     touched[nt] = c;
-    nt += old == 0;
-    a.count += weight[e];
-    if (HEIGHT) a.hsum += value[e];
-    const uint32_t better = 0u - static_cast<uint32_t>(k > old);
-    a.key = k > old ? k : old;
-    a.win ^= (a.win ^ index[e]) & better;
+    if (HEIGHT) {
+      CellAcc& a = acc[c];
+      const uint64_t old = a.key;
+      nt += old == 0;
+      a.count += weight[e];
+      a.hsum += value[e];
+      a.key = k > old ? k : old;
+    } else {
+      const uint64_t old = keys[c];
+      nt += old == 0;
+      keys[c] = k > old ? k : old;
+    }
   };
   // The two halves of the buffer interleaved: points next to each other in
   // scan order often share a cell, and updates of one cell back to back wait
-  // for each other through memory. (Counts, keys and winners do not depend
-  // on the order; the height sums are double sums of a few values.)
+  // for each other through memory. (Counts and keys do not depend on the
+  // order; the height sums are double sums of a few values.)
   const int h = n / 2;
   for (int e = 0; e < h; ++e) {
     one(e);
@@ -375,8 +380,8 @@ void encode_one(const Job& job, const HandFrame& f, Workspace& ws, float* out, b
     }
     for (int e = 0; e < n; ++e) in_cuboid += ev.weight[e];
     for (int p = 0; p < NP; ++p)
-      update_projection<HEIGHT>(A.cells[p].data(), A.touched[p].data(), A.ntouched[p], ev.cell[p],
-                                ev.key, ev.weight, ev.height[p], ev.index, n);
+      update_projection<HEIGHT>(A.cells[p].data(), A.keys[p].data(), A.touched[p].data(),
+                                A.ntouched[p], ev.cell[p], ev.key, ev.weight, ev.height[p], n);
   };
   auto scan_span = [&](uint32_t begin, uint32_t end) {
     for (uint32_t c = begin; c < end;) {

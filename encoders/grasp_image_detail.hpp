@@ -167,23 +167,27 @@ struct Workspace {
 
 // Per-cell accumulators of the projections (the occlusion channels keep
 // theirs in Projection). One 24-byte record per cell, so a
-// point's update touches one cache line per projection.
+// point's update touches one cache line per projection; kinds without
+// heights keep only the key (8 bytes a cell: the table stays in the first
+// level cache).
 struct CellAcc {
   // 2^63 | (float bits of the squared distance) << 32 | input index: the
   // largest key is the farthest point, at equal distance the later input
   // point (PCL's order), in one unsigned comparison (squared distances are
   // >= +0, and such floats order like their bits). Input indices of distinct
-  // points differ, so keys never tie; bit 63 makes every point's key nonzero,
-  // so key 0 marks an untouched cell.
+  // points differ, so keys never tie, and the winner is the point of the
+  // key's input index (EncoderCloud::point_of_input); bit 63 makes every
+  // point's key nonzero, so key 0 marks an untouched cell.
   uint64_t key;
-  uint32_t win;    // the winner's point index
   uint32_t count;  // sum of weights; 0 = untouched
-  double hsum;     // sum of weight * value
+  uint32_t unused;
+  double hsum;  // sum of weight * value
 };
 
 struct Accum {
-  std::vector<CellAcc> cells[3];
-  std::vector<int> touched[3];  // each cell at most once
+  std::vector<CellAcc> cells[3];  // kinds with heights
+  std::vector<uint64_t> keys[3];  // kinds without heights: CellAcc::key only
+  std::vector<int> touched[3];    // each cell at most once
   int ntouched[3] = {0, 0, 0};
 };
 

@@ -22,30 +22,46 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
   float* hp = ws.planes.data() + 3 * plane;
   float* sp = ws.planes.data() + 4 * plane;
   CellAcc* acc = A.cells[p].data();
+  uint64_t* keys = A.keys[p].data();
   const int* touched = A.touched[p].data();
   const int ntouched = A.ntouched[p];
   const EncoderCloud& cloud = *job.cloud;
   auto channel = [&](int ch) { return out + static_cast<size_t>(ch) * pixels; };
 
   if (zero) {
-    for (int t = 0; t < ntouched; ++t) acc[touched[t]] = CellAcc{0, 0, 0, 0.0};
+    for (int t = 0; t < ntouched; ++t) {
+      if (L.height)
+        acc[touched[t]] = CellAcc{0, 0, 0, 0.0};
+      else
+        keys[touched[t]] = 0;
+    }
   } else {
     uint32_t* win = ws.fin_win.data();
     int32_t* pos = ws.fin_pos.data();  // (row + 1) << bits | (col + 1)
     const int bits = ws.pos_bits, low = (1 << bits) - 1;
     float* hv = ws.fin_val[3].data();
-    // Pass 1: the cells' records (reset while their lines are at hand) and
-    // places.
+    // Pass 1: the cells' records (reset while their lines are at hand), the
+    // winners (the points of the keys' input indices) and places.
     double* hsum = ws.fin_hsum.data();
     uint32_t* count = ws.fin_count.data();
-    for (int t = 0; t < ntouched; ++t) {
-      const int cell = touched[t];
-      const CellAcc a = acc[cell];
-      acc[cell] = CellAcc{0, 0, 0, 0.0};
-      win[t] = a.win;
-      pos[t] = ws.pos_of[cell];
-      hsum[t] = a.hsum;
-      count[t] = a.count;
+    const uint32_t* point_of = cloud.point_of_input();
+    if (L.height) {
+      for (int t = 0; t < ntouched; ++t) {
+        const int cell = touched[t];
+        const CellAcc a = acc[cell];
+        acc[cell] = CellAcc{0, 0, 0, 0.0};
+        win[t] = point_of[static_cast<uint32_t>(a.key)];
+        pos[t] = ws.pos_of[cell];
+        hsum[t] = a.hsum;
+        count[t] = a.count;
+      }
+    } else {
+      for (int t = 0; t < ntouched; ++t) {
+        const int cell = touched[t];
+        win[t] = point_of[static_cast<uint32_t>(keys[cell])];
+        keys[cell] = 0;
+        pos[t] = ws.pos_of[cell];
+      }
     }
     // Pass 2 (vectors): the box, the channels' values (the normals of the
     // winners, the mean heights).

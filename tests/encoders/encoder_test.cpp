@@ -229,6 +229,32 @@ TEST(GraspImages, BadPointsAreSkippedAndCounted) {
   }
 }
 
+// The encoders keep only each cell's winning key, whose low 32 bits are the
+// winner's input index, and find the point from it: the inverse must hold
+// with skipped points and merged duplicates too.
+TEST(GraspImages, PointOfInputInvertsInputIndex) {
+  const Scene& sc = scene();
+  const int n0 = static_cast<int>(sc.s.points.cols());
+  Eigen::Matrix3Xf p(3, n0 + 40), n(3, n0 + 40);
+  p.leftCols(n0) = sc.s.points;
+  n.leftCols(n0) = sc.s.normals;
+  for (int i = 0; i < 40; ++i) {  // exact duplicates of scattered points
+    p.col(n0 + i) = sc.s.points.col((i * 131) % n0);
+    n.col(n0 + i) = sc.s.normals.col((i * 131) % n0);
+  }
+  p(0, 5) = std::numeric_limits<float>::quiet_NaN();
+  n.col(7).setZero();
+  const EncoderCloud cloud(p, n);
+  ASSERT_LT(cloud.size(), static_cast<size_t>(p.cols()));
+  std::vector<uint8_t> seen(p.cols(), 0);
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const uint32_t in = cloud.input_index()[i];
+    ASSERT_LT(in, static_cast<uint32_t>(p.cols()));
+    EXPECT_EQ(seen[in]++, 0) << "input index " << in << " twice";
+    EXPECT_EQ(cloud.point_of_input()[in], i);
+  }
+}
+
 TEST(GraspImages, CandidateWithoutPointsGivesFlaggedZeroImage) {
   const Scene& sc = scene();
   EncoderCloud cloud(sc.s.points, sc.s.normals);
