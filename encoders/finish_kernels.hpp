@@ -1,10 +1,11 @@
 // The vector part of the end of a projection (grasp_image_finish.cpp): the
 // normal channels' values |R_k . n| of the cells' winning points, compiled
-// for baseline x86-64, AVX2 and AVX-512 (finish_kernels.inc, gathers on the
-// wider ones). Double arithmetic with separate multiplies and adds in the
-// scalar definition's order (no fused multiply-add), so every ISA gives the
-// same bits; tests/encoders/finish_kernels_test compares them. Internal to
-// the encoders.
+// for baseline x86-64, AVX2 and AVX-512 (finish_kernels.inc; the normals
+// loaded one by one into vectors, which was faster than gathers on the AMD
+// cores measured). Double arithmetic with separate multiplies and
+// adds in the scalar definition's order (no fused multiply-add), so every
+// ISA gives the same bits; tests/encoders/finish_kernels_test compares
+// them. Internal to the encoders.
 #pragma once
 
 #include <cstdint>

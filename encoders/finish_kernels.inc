@@ -9,22 +9,34 @@ namespace {
 inline double abs_d(double x) { return x < 0 ? -x : x; }
 inline float max_f(float a, float b) { return a > b ? a : b; }
 
+// a[w[0]], a[w[1]], ...: scalar loads and inserts, which were faster than
+// vgatherdps on the AMD (Zen 5) cores measured: 1.0 against 1.7-3.4 ns a
+// cell with AVX-512, 1.4 against 2.5 with AVX2.
+#if defined(__AVX512F__)
+inline __m256 load8(const float* a, const uint32_t* w) {
+  return _mm256_setr_ps(a[w[0]], a[w[1]], a[w[2]], a[w[3]], a[w[4]], a[w[5]], a[w[6]], a[w[7]]);
+}
+#elif defined(__AVX2__)
+inline __m128 load4(const float* a, const uint32_t* w) {
+  return _mm_setr_ps(a[w[0]], a[w[1]], a[w[2]], a[w[3]]);
+}
+#endif
+
 float normal_values(const uint32_t* win, int n, const float* nx, const float* ny, const float* nz,
                     const double R[3][3], float* m0, float* m1, float* m2) {
   float top = 0.f;
   int t = 0;
 #if defined(__AVX512F__)
-  // Eight lanes of doubles; the normals gathered as floats.
+  // Eight lanes of doubles; the normals loaded as floats.
   __m512d r[3][3];
   for (int k = 0; k < 3; ++k)
     for (int j = 0; j < 3; ++j) r[k][j] = _mm512_set1_pd(R[k][j]);
   __m256 vtop = _mm256_setzero_ps();
   float* m[3] = {m0, m1, m2};
   for (; t + 8 <= n; t += 8) {
-    const __m256i idx = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(win + t));
-    const __m512d x = _mm512_cvtps_pd(_mm256_i32gather_ps(nx, idx, 4));
-    const __m512d y = _mm512_cvtps_pd(_mm256_i32gather_ps(ny, idx, 4));
-    const __m512d z = _mm512_cvtps_pd(_mm256_i32gather_ps(nz, idx, 4));
+    const __m512d x = _mm512_cvtps_pd(load8(nx, win + t));
+    const __m512d y = _mm512_cvtps_pd(load8(ny, win + t));
+    const __m512d z = _mm512_cvtps_pd(load8(nz, win + t));
     for (int k = 0; k < 3; ++k) {
       const __m512d d =
           _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r[k][0], x), _mm512_mul_pd(r[k][1], y)),
@@ -45,10 +57,9 @@ float normal_values(const uint32_t* win, int n, const float* nx, const float* ny
   __m128 vtop = _mm_setzero_ps();
   float* m[3] = {m0, m1, m2};
   for (; t + 4 <= n; t += 4) {
-    const __m128i idx = _mm_loadu_si128(reinterpret_cast<const __m128i*>(win + t));
-    const __m256d x = _mm256_cvtps_pd(_mm_i32gather_ps(nx, idx, 4));
-    const __m256d y = _mm256_cvtps_pd(_mm_i32gather_ps(ny, idx, 4));
-    const __m256d z = _mm256_cvtps_pd(_mm_i32gather_ps(nz, idx, 4));
+    const __m256d x = _mm256_cvtps_pd(load4(nx, win + t));
+    const __m256d y = _mm256_cvtps_pd(load4(ny, win + t));
+    const __m256d z = _mm256_cvtps_pd(load4(nz, win + t));
     for (int k = 0; k < 3; ++k) {
       const __m256d d =
           _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r[k][0], x), _mm256_mul_pd(r[k][1], y)),
