@@ -540,6 +540,7 @@ GraspEncodeStats GraspImageEncoder::encode(const EncoderCloud& cloud,
       }
       stats.empty[n] = empty;
     }
+    image_ops::store_fence();  // the images' streaming stores, before the pool's handover
   });
   for (int t = 0; t < threads; ++t) {
     stats.points_in_cuboids += points[t];

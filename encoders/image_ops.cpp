@@ -10,6 +10,8 @@
 
 namespace dome::image_ops {
 
+void store_fence() { _mm_sfence(); }
+
 void dilate3x3(const float* in, int size, float* out) {
   const int p = size + 2;
   // Column maxima of three padded rows; the caller's sizes are small (60).

@@ -23,6 +23,13 @@ void minmax_to_255(float* const* planes, int count, int pixels);
 
 namespace dome::image_ops {
 
+// Some kernels below write their output with streaming stores (said where
+// they do), which are weakly ordered: the caller makes them visible to other
+// threads with store_fence() (an sfence) before it hands the output on, once
+// per batch of work rather than once per plane (each fence waits for the
+// write-combining buffers to drain).
+void store_fence();
+
 // A rectangle of pixels, inclusive bounds.
 struct Box {
   int r0, r1, c0, c1;
@@ -33,6 +40,8 @@ struct Box {
 // pixel is computed, the rest of `out` is set to zero. Same results as the
 // two full-image functions. known_max >= 0: the largest input value (saves a
 // pass when the grown box is not the whole image). Input values must be >= 0.
+// Streaming stores when count <= 3, every out[k] is 64-byte aligned and the
+// planes a whole number of vectors (and fit the kernel's scratch).
 void dilate_scale(const float* const* in, int count, int size, const Box& touched,
                   float* const* out, float known_max = -1.f);
 

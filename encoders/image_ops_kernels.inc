@@ -292,7 +292,6 @@ void dilate_scale(const float* const* in, int count, int size, const Box& t, flo
       else
         for (int j = 0; j < pixels; j += kLanes) vstream(o + j, s(vload(src + j)));
     }
-    _mm_sfence();  // streaming stores are weakly ordered
     return;
   }
   if (fused) return;

@@ -292,7 +292,6 @@ void unpack_channels(const uint32_t* in, int n, float* const* out) {
   int j = 0;
   if (stream) {
     for (; j < n; j += kLanes) unpack_vector<C>(iload(in + j), out, j, true);
-    _mm_sfence();  // streaming stores are weakly ordered
     return;
   }
   for (; j + kLanes <= n; j += kLanes) unpack_vector<C>(iload(in + j), out, j, false);
@@ -317,7 +316,6 @@ void u8_to_float(const uint8_t* in, int n, float* out) {
   int j = 0;
   if (n % kLanes == 0 && reinterpret_cast<unsigned long>(out) % 64 == 0) {
     for (; j < n; j += kLanes) vstream(out + j, widen(in + j));
-    _mm_sfence();  // streaming stores are weakly ordered
     return;
   }
   for (; j + kLanes <= n; j += kLanes) vstore(out + j, widen(in + j));

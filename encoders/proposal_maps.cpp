@@ -213,7 +213,7 @@ CropStats ThreeViewMaps::crop(const std::vector<Eigen::Vector3d>& samples, Tenso
   const size_t bytes = sizeof(float) * batch.size();
   const bool stream =
       bytes >= kStreamBytes && c % 4 == 0 && reinterpret_cast<uintptr_t>(batch.data()) % 16 == 0;
-  pool.parallel_for(N, [&](int n, int) {
+  auto crop_one = [&](int n) {
     float* out = batch.item(n);
     for (int v = 0; v < 3; ++v) {
       int row, col;
@@ -233,7 +233,14 @@ CropStats ThreeViewMaps::crop(const std::vector<Eigen::Vector3d>& samples, Tenso
                       sizeof(float) * c);
       }
     }
-    if (stream) _mm_sfence();  // streaming stores are weakly ordered
+  };
+  // Tasks of kCropsPerTask samples: one store fence per task (streaming
+  // stores are weakly ordered; each fence waits for them to drain).
+  constexpr int kCropsPerTask = 16;
+  pool.parallel_for((N + kCropsPerTask - 1) / kCropsPerTask, [&](int task, int) {
+    const int end = std::min(N, (task + 1) * kCropsPerTask);
+    for (int n = task * kCropsPerTask; n < end; ++n) crop_one(n);
+    if (stream) _mm_sfence();
   });
   for (uint8_t f : stats.flags) stats.outside += f;
   return stats;
