@@ -149,15 +149,21 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
         v = (static_cast<size_t>(c[2]) * j.dims[1] + c[1]) * j.dims[0] + c[0];
         return true;
       };
-      for (int i = 0; i < (n % 2 ? 0 : n); ++i) {
-        int first = K, last = -1;  // the hull of the steps near a box
+      // Ray i's hull: its first and last step inside a box (margin as in_box).
+      auto hull = [&](int i, double margin, int& first, int& last) {
+        first = K;
+        last = -1;
         for (int k = 0; k < K; ++k)
           for (int c = 0; c < nclips; ++c) {
             double q[3];
-            if (!in_box(i, k, c, -1e-4, q)) continue;
+            if (!in_box(i, k, c, margin, q)) continue;
             first = std::min(first, k);
             last = std::max(last, k);
           }
+      };
+      for (int i = 0; i < (n % 2 ? 0 : n); ++i) {
+        int first, last;  // the hull of the steps near a box
+        hull(i, -1e-4, first, last);
         for (int k = first; k <= last; ++k) {
           double q[3];
           in_box(i, k, 0, 0, q);
@@ -171,14 +177,8 @@ TEST(OcclusionKernels, MarkRaysSameOnEveryIsa) {
           ASSERT_TRUE(want[v] == 0 || allowed[v])
               << "n " << n << " voxel " << v << " marked by no step near the boxes";
       for (int i = 0; i < (n % 2 ? 0 : n); ++i) {
-        int first = K, last = -1;  // the hull of the steps well inside a box
-        for (int k = 0; k < K; ++k)
-          for (int c = 0; c < nclips; ++c) {
-            double q[3];
-            if (!in_box(i, k, c, 1e-4, q)) continue;
-            first = std::min(first, k);
-            last = std::max(last, k);
-          }
+        int first, last;  // the hull of the steps well inside a box
+        hull(i, 1e-4, first, last);
         for (int k = first; k <= last; ++k) {
           double q[3];
           in_box(i, k, 0, 0, q);
