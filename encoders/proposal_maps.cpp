@@ -234,12 +234,11 @@ CropStats ThreeViewMaps::crop(const std::vector<Eigen::Vector3d>& samples, Tenso
       }
     }
   };
-  // Tasks of kCropsPerTask samples: one store fence per task (streaming
-  // stores are weakly ordered; each fence waits for them to drain).
-  constexpr int kCropsPerTask = 16;
-  pool.parallel_for((N + kCropsPerTask - 1) / kCropsPerTask, [&](int task, int) {
-    const int end = std::min(N, (task + 1) * kCropsPerTask);
-    for (int n = task * kCropsPerTask; n < end; ++n) crop_one(n);
+  pool.parallel_for(N, [&](int n, int) {
+    crop_one(n);
+    // Streaming stores are weakly ordered: fenced before the pool's handover,
+    // also after a sample that ended early (outside the cube). (One fence
+    // per 16 samples measured no faster in the suite.)
     if (stream) _mm_sfence();
   });
   for (uint8_t f : stats.flags) stats.outside += f;
