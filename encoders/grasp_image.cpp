@@ -154,7 +154,7 @@ Accum& thread_accum(int cells) {
   thread_local Accum a;
   if (static_cast<int>(a.cells[0].size()) != cells)
     for (int p = 0; p < 3; ++p) {
-      a.cells[p].assign(cells, CellAcc{0, 0, 0, 0.0});
+      a.cells[p].assign(cells, CellAcc{});
       a.keys[p].assign(cells, 0);
       a.touched[p].assign(cells, 0);
       a.ntouched[p] = 0;

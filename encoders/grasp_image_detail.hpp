@@ -180,9 +180,9 @@ struct CellAcc {
   // point's key nonzero, so key 0 marks an untouched cell.
   uint64_t key;
   uint32_t count;  // sum of weights; 0 = untouched
-  uint32_t unused;
-  double hsum;  // sum of weight * value
+  double hsum;     // sum of weight * value
 };
+static_assert(sizeof(CellAcc) == 24, "one 24-byte record per cell");
 
 struct Accum {
   std::vector<CellAcc> cells[3];  // kinds with heights

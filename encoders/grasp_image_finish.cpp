@@ -31,7 +31,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
   if (zero) {
     for (int t = 0; t < ntouched; ++t) {
       if (L.height)
-        acc[touched[t]] = CellAcc{0, 0, 0, 0.0};
+        acc[touched[t]] = CellAcc{};
       else
         keys[touched[t]] = 0;
     }
@@ -49,7 +49,7 @@ void finish_projection(const Job& job, const Setup& st, Workspace& ws, Accum& A,
       for (int t = 0; t < ntouched; ++t) {
         const int cell = touched[t];
         const CellAcc a = acc[cell];
-        acc[cell] = CellAcc{0, 0, 0, 0.0};
+        acc[cell] = CellAcc{};
         win[t] = point_of[static_cast<uint32_t>(a.key)];
         pos[t] = ws.pos_of[cell];
         hsum[t] = a.hsum;

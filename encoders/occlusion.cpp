@@ -31,7 +31,6 @@ namespace grasp_detail {
 
 namespace {
 
-constexpr double kSqrt3 = 1.7320508075688772;
 constexpr double kJitter = 0.3;  // GPD: shift = g * 0.3 * voxel along (1,1,1)
 constexpr int kTableBits = 10;   // hash bits per realization
 constexpr int kQuantiles = 64;   // table entries: the top 6 of those bits pick one
